@@ -1,0 +1,72 @@
+"""hold_posture: the smallest lock-step controller: answers every joint state with a fixed posture.
+
+Useful on its own (keep a robot standing, stiff or limp, while something else is debugged) and as the
+trivial controller the sim benchmark and the integration tests run against. It answers each
+`joint_states` message with a `joint_commands` message stamped with that state's stamp.
+"""
+from __future__ import annotations
+
+import sys
+
+import rclpy
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+
+from .joints import JOINT_NAMES, STAND_INIT
+from .lockstep_io import PolledSubscription
+from .node import LOCKSTEP_QOS
+
+
+class HoldPostureNode(Node):
+    def __init__(self, **kwargs):
+        super().__init__("hold_posture", **kwargs)
+        self.declare_parameter("stiffness", 1.0, ParameterDescriptor(
+            description="stiffness sent with every command, in [0, 1]",
+            floating_point_range=[FloatingPointRange(from_value=0.0, to_value=1.0, step=0.0)]))
+        self.command = JointState()
+        self.command.name = list(JOINT_NAMES)
+        self.command.position = STAND_INIT.tolist()
+        self.answered = 0
+        self.pub = self.create_publisher(JointState, "joint_commands", LOCKSTEP_QOS)
+        self.states = PolledSubscription(self, JointState, "joint_states", LOCKSTEP_QOS, self._on_state)
+
+    def _on_state(self, msg: JointState) -> None:
+        stiffness = self.get_parameter("stiffness").value
+        if len(self.command.effort) != len(JOINT_NAMES) or self.command.effort[0] != stiffness:
+            self.command.effort = [float(stiffness)] * len(JOINT_NAMES)
+        self.command.header.stamp = msg.header.stamp
+        self.pub.publish(self.command)
+        self.answered += 1
+
+    def run(self, executor: SingleThreadedExecutor) -> None:
+        while rclpy.ok():
+            if self.states.wait(0.05):
+                self.states.poll()
+            else:
+                executor.spin_once(timeout_sec=0.0)
+            if self.answered % 50 == 0:
+                executor.spin_once(timeout_sec=0.0)
+
+
+def main(args=None) -> int:
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = HoldPostureNode()
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        node.run(executor)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

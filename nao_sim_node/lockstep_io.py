@@ -1,0 +1,78 @@
+"""Executor-free message intake for the lock-step hot path.
+
+An executor costs about 0.5 ms a tick round trip (../shared/ros_lockstep_facts.md); a raw wait set on
+one subscription plus a direct take is the cheapest pattern measured. The subscription keeps a normal
+callback too, so when the node's executor spins (for services and parameters) and takes a message
+first, the message still lands in the same place.
+"""
+from __future__ import annotations
+
+from typing import Callable, Optional
+
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.node import Node
+from rclpy.qos import QoSProfile
+from rclpy.signals import SignalHandlerGuardCondition
+from rclpy.utilities import timeout_sec_to_nsec
+
+
+class PolledSubscription:
+    """A subscription whose messages are taken by `poll()`/`wait()` or by the executor, whichever is first."""
+
+    def __init__(self, node: Node, msg_type, topic: str, qos: QoSProfile | int,
+                 on_message: Callable[[object], None]):
+        self._on_message = on_message
+        self.subscription = node.create_subscription(msg_type, topic, on_message, qos)
+        self._context = node.context
+        self._wait_set = _rclpy.WaitSet(1, 1, 0, 0, 0, 0, self._context.handle)
+        self._sigint = SignalHandlerGuardCondition(context=self._context)
+
+    def poll(self) -> int:
+        """Take every queued message now, without blocking; return how many were taken."""
+        taken = 0
+        handle = self.subscription.handle
+        while True:
+            info = handle.take_message(self.subscription.msg_type, self.subscription.raw)
+            if info is None:
+                return taken
+            taken += 1
+            self._on_message(info[0])
+
+    def wait(self, timeout_s: float) -> bool:
+        """Block until a message is ready (True) or the timeout/shutdown comes (False)."""
+        ws = self._wait_set
+        ws.clear_entities()
+        ws.add_subscription(self.subscription.handle)
+        ws.add_guard_condition(self._sigint.handle)
+        ws.wait(timeout_sec_to_nsec(timeout_s))
+        return bool(ws.get_ready_entities("subscription"))
+
+    def publisher_count(self) -> int:
+        return self.subscription.get_publisher_count()
+
+    def destroy(self, node: Node) -> None:
+        self._sigint.destroy()
+        node.destroy_subscription(self.subscription)
+
+
+def stamp_to_ns(stamp) -> int:
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+def ns_to_stamp(ns: int, stamp) -> None:
+    """Write integer nanoseconds into a builtin_interfaces/Time in place (no allocation on the hot path)."""
+    stamp.sec, stamp.nanosec = divmod(int(ns), 1_000_000_000)
+
+
+def wait_until(predicate: Callable[[], bool], poller: PolledSubscription, timeout_s: float,
+               clock: Callable[[], float]) -> Optional[bool]:
+    """Poll/wait until predicate() holds; True if it did, False on timeout."""
+    deadline = clock() + timeout_s
+    while True:
+        poller.poll()
+        if predicate():
+            return True
+        remaining = deadline - clock()
+        if remaining <= 0.0:
+            return False
+        poller.wait(remaining)

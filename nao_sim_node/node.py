@@ -1,0 +1,328 @@
+"""nao_sim: the PyBullet NAO behind the interface a real-robot bridge provides (docs/interfaces.md).
+
+The node only translates: the world core (nao_sim_node.world) does the physics; this file publishes its
+readings, feeds it validated commands and owns the tick loop. In lock-step mode the world advances one
+control tick when the controller has answered the last state (its command carries that state's stamp),
+or after `lockstep_timeout` seconds of wall time with the last command (counted), so a dead controller
+never freezes the simulation. In realtime mode ticks follow the wall clock.
+"""
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                SetParametersResult)
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy, HistoryPolicy, qos_profile_sensor_data
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import CameraInfo, Image, Imu, JointState
+from std_srvs.srv import Trigger
+
+from .commands import CommandRejected, CommandValidator, JointCommand
+from .floors import FLOORS
+from .joints import JOINT_NAMES, STAND_INIT, load_joint_limits
+from .lockstep_io import PolledSubscription, stamp_to_ns, wait_until
+from .ros_messages import StateMessages, camera_messages
+from .variation import TryVariation
+from .world import NaoWorld
+
+MODES = ("lockstep", "realtime")
+# Reliable, depth 1: the lock-step partner only ever needs the newest state/command.
+LOCKSTEP_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
+
+
+@dataclass
+class TickCounters:
+    ticks: int = 0
+    answered: int = 0
+    lockstep_timeouts: int = 0
+    faults: int = 0
+    resets: int = 0
+
+
+class ConfigError(ValueError):
+    """A start-up parameter the node cannot run with; the message lists the valid values."""
+
+
+class NaoSimNode(Node):
+    def __init__(self, **kwargs):
+        super().__init__("nao_sim", **kwargs)
+        self._declare_parameters()
+        p = self._params()
+        if p["floor"] not in FLOORS:
+            raise ConfigError(f"unknown floor '{p['floor']}'; valid floors: {', '.join(FLOORS)}")
+        if p["mode"] not in MODES:
+            raise ConfigError(f"unknown mode '{p['mode']}'; valid modes: {', '.join(MODES)}")
+        self.world = NaoWorld(floor=p["floor"], friction=_friction(p["friction"]), seed=p["seed"],
+                              physics_rate=p["physics_rate"], control_rate=p["control_rate"])
+        self.mode = p["mode"]
+        self.tick_ns = int(round(1e9 / p["control_rate"]))
+        self.clock_base_ns = 0
+        limits = load_joint_limits()
+        self.validator = CommandValidator(JOINT_NAMES, limits.lower, limits.upper)
+        self.initial_stiffness = float(p["initial_stiffness"])
+        self.command = self._stand_command()
+        self.answered_stamp_ns = -1
+        self.counters = TickCounters()
+
+        self.msgs = StateMessages(JOINT_NAMES)
+        self.pub_clock = self.create_publisher(Clock, "/clock", LOCKSTEP_QOS)
+        self.pub_joints = self.create_publisher(JointState, "joint_states", LOCKSTEP_QOS)
+        self.pub_imu = self.create_publisher(Imu, "imu", LOCKSTEP_QOS)
+        self.pub_truth = self.create_publisher(Odometry, "ground_truth", 10)
+        self.pub_image = self.create_publisher(Image, "camera/image_raw", qos_profile_sensor_data)
+        self.pub_info = self.create_publisher(CameraInfo, "camera/camera_info", qos_profile_sensor_data)
+        self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self.commands = PolledSubscription(self, JointState, "joint_commands", LOCKSTEP_QOS, self._on_command)
+        self.create_service(Trigger, "reset", self._on_reset)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+
+        self.image_msg, self.info_msg = camera_messages(self.world.camera_model, self.msgs.clock.clock)
+        self.next_camera_ns = 0
+        self._wall_report = time.monotonic()
+        self._report_sim_ns = 0
+        self._report_ticks = 0
+        self.get_logger().info(
+            f"NAO simulation ready: floor {p['floor']} (friction {self.world.friction:.2f}), mode {self.mode}, "
+            f"physics {p['physics_rate']:g} Hz, control {p['control_rate']:g} Hz, camera {p['camera_rate']:g} Hz")
+
+    # ---------------------------------------------------------------- parameters
+    def _declare_parameters(self) -> None:
+        def desc(text, read_only=False, fr=None, ir=None):
+            d = ParameterDescriptor(description=text, read_only=read_only)
+            if fr:
+                d.floating_point_range = [FloatingPointRange(from_value=fr[0], to_value=fr[1], step=0.0)]
+            if ir:
+                d.integer_range = [IntegerRange(from_value=ir[0], to_value=ir[1], step=1)]
+            return d
+        floors = ", ".join(FLOORS)
+        self.declare_parameter("floor", "carpet", desc(f"floor material, one of: {floors}; applied at reset"))
+        self.declare_parameter("friction", -1.0, desc(
+            "custom floor friction coefficient (Coulomb, >0) overriding the material's; -1 = the material's; "
+            "applied at reset", fr=(-1.0, 3.0)))
+        self.declare_parameter("seed", 0, desc("world seed (sensor noise); applied at reset", ir=(0, 2**31 - 1)))
+        self.declare_parameter("try_seed", -1, desc(
+            "SIMULATION ONLY: seed of the per-try variation (start-pose jitter, friction and motor-strength "
+            "scale, IMU noise) applied at the next reset; -1 = none", ir=(-1, 2**31 - 1)))
+        self.declare_parameter("physics_rate", 200.0, desc("physics steps per second of sim time [Hz]",
+                                                            read_only=True, fr=(50.0, 2000.0)))
+        self.declare_parameter("control_rate", 50.0, desc(
+            "control ticks per second of sim time [Hz] (NaoQi motion cycle 20 ms = 50 Hz); a divisor of "
+            "physics_rate", read_only=True, fr=(10.0, 500.0)))
+        self.declare_parameter("mode", "lockstep", desc(
+            "lockstep: advance a tick when the controller answered the last state (or after lockstep_timeout); "
+            "realtime: advance with the wall clock"))
+        self.declare_parameter("lockstep_timeout", 0.5, desc(
+            "wall-clock seconds to wait for the controller's answer before advancing with the last command",
+            fr=(0.001, 60.0)))
+        self.declare_parameter("camera_rate", 5.0, desc(
+            "lab camera images per second of sim time [Hz]; 0 disables; rendered only while subscribed",
+            fr=(0.0, 60.0)))
+        self.declare_parameter("initial_stiffness", 1.0, desc(
+            "stiffness of every joint after start and reset (the robot 'wakes up' in StandInit)", fr=(0.0, 1.0)))
+        self.declare_parameter("report_period", 10.0, desc(
+            "wall seconds between real-time-factor log lines and /diagnostics; 0 disables", fr=(0.0, 3600.0)))
+
+    def _params(self) -> dict:
+        names = ("floor", "friction", "seed", "try_seed", "physics_rate", "control_rate", "mode",
+                 "lockstep_timeout", "camera_rate", "initial_stiffness", "report_period")
+        return {n: self.get_parameter(n).value for n in names}
+
+    def _on_set_parameters(self, params) -> SetParametersResult:
+        for param in params:
+            if param.name == "floor" and param.value not in FLOORS:
+                return SetParametersResult(successful=False, reason=(
+                    f"floor: unknown '{param.value}'; valid floors: {', '.join(FLOORS)}"))
+            if param.name == "mode" and param.value not in MODES:
+                return SetParametersResult(successful=False, reason=(
+                    f"mode: unknown '{param.value}'; valid modes: {', '.join(MODES)}"))
+            if param.name == "friction" and not (param.value == -1.0 or param.value > 0.0):
+                return SetParametersResult(successful=False, reason="friction: must be > 0, or -1 for the material's")
+        for param in params:
+            if param.name == "mode":
+                self.mode = param.value
+        return SetParametersResult(successful=True)
+
+    # ---------------------------------------------------------------- commands and services
+    def _stand_command(self) -> JointCommand:
+        return JointCommand(STAND_INIT.copy(), np.full(len(JOINT_NAMES), self.initial_stiffness))
+
+    def _on_command(self, msg: JointState) -> None:
+        try:
+            self.command = self.validator.merge(self.command, msg.name, msg.position, msg.effort)
+        except CommandRejected as exc:
+            self.get_logger().warn(f"joint_commands rejected: {exc}", throttle_duration_sec=2.0)
+            return
+        self.answered_stamp_ns = stamp_to_ns(msg.header.stamp)
+
+    def _on_reset(self, request, response):
+        p = self._params()
+        variation = None
+        if p["try_seed"] >= 0:
+            variation = TryVariation.sample(np.random.default_rng(p["try_seed"]))
+        try:
+            self.world.reset(seed=p["seed"], variation=variation, floor=p["floor"],
+                             friction=_friction(p["friction"]))
+        except ValueError as exc:
+            response.success, response.message = False, f"reset refused: {exc}"
+            return response
+        self._after_reset()
+        response.success = True
+        response.message = (f"reset to StandInit on {p['floor']} (friction {self.world.friction:.3f}), "
+                            f"seed {p['seed']}, try_seed {p['try_seed']}")
+        return response
+
+    def _after_reset(self) -> None:
+        # Sim time never runs backwards (use_sim_time nodes would see a clock jump): the clock goes on.
+        self.clock_base_ns = self.sim_ns() + self.tick_ns
+        self.world_ticks = 0
+        self.command = self._stand_command()
+        self.counters.resets += 1
+        self.next_camera_ns = self.clock_base_ns
+
+    # ---------------------------------------------------------------- tick loop
+    world_ticks = 0
+
+    def sim_ns(self) -> int:
+        return self.clock_base_ns + self.world_ticks * self.tick_ns
+
+    def publish_state(self) -> int:
+        stamp_ns = self.sim_ns()
+        want_truth = self.pub_truth.get_subscription_count() > 0
+        self.msgs.fill(stamp_ns, self.world.sensors(), self.world.ground_truth() if want_truth else None)
+        self.pub_clock.publish(self.msgs.clock)
+        self.pub_imu.publish(self.msgs.imu)
+        if want_truth:
+            self.pub_truth.publish(self.msgs.ground_truth)
+        self.pub_joints.publish(self.msgs.joint_states)
+        self._maybe_publish_camera(stamp_ns)
+        return stamp_ns
+
+    def _maybe_publish_camera(self, stamp_ns: int) -> None:
+        rate = self.get_parameter("camera_rate").value
+        if rate <= 0.0 or stamp_ns < self.next_camera_ns:
+            return
+        self.next_camera_ns = stamp_ns + int(round(1e9 / rate))
+        if self.pub_image.get_subscription_count() == 0 and self.pub_info.get_subscription_count() == 0:
+            return
+        rgb = self.world.render_camera()
+        self.info_msg.header.stamp = self.msgs.clock.clock
+        self.image_msg.header.stamp = self.msgs.clock.clock
+        self.image_msg.data = rgb.tobytes()
+        self.pub_info.publish(self.info_msg)
+        self.pub_image.publish(self.image_msg)
+
+    def await_command(self, stamp_ns: int, tick_deadline: float) -> None:
+        """Lock-step: wait for the answer to `stamp_ns`; realtime (or no controller): pace by the wall clock."""
+        if self.mode == "lockstep" and self.commands.publisher_count() > 0:
+            timeout = self.get_parameter("lockstep_timeout").value
+            if wait_until(lambda: self.answered_stamp_ns == stamp_ns, self.commands, timeout, time.monotonic):
+                self.counters.answered += 1
+            else:
+                self.counters.lockstep_timeouts += 1
+                self.get_logger().warn(
+                    f"lock-step: no answer to the state of t={stamp_ns * 1e-9:.3f} s within {timeout:g} s; "
+                    f"advancing with the last command ({self.counters.lockstep_timeouts} so far)",
+                    throttle_duration_sec=5.0)
+            return
+        # Realtime, or lock-step without any controller: never burn a core; take commands as they come.
+        while True:
+            self.commands.poll()
+            remaining = tick_deadline - time.monotonic()
+            if remaining <= 0.0:
+                return
+            self.commands.wait(remaining)
+
+    def advance(self) -> None:
+        self.world.set_command(self.command.positions, self.command.stiffness)
+        self.world.step()
+        self.world_ticks += 1
+        self.counters.ticks += 1
+        if not self.world.is_finite():
+            self.counters.faults += 1
+            self.get_logger().error(
+                f"physics fault: non-finite state at t={self.sim_ns() * 1e-9:.3f} s; world reset to StandInit "
+                f"({self.counters.faults} faults so far)")
+            self.world.reset()
+            self._after_reset()
+
+    def report(self, force: bool = False) -> None:
+        period = self.get_parameter("report_period").value
+        now = time.monotonic()
+        wall = now - self._wall_report
+        if not force and (period <= 0.0 or wall < period):
+            return
+        sim = (self.sim_ns() - self._report_sim_ns) * 1e-9
+        ticks = self.counters.ticks - self._report_ticks
+        rtf = sim / wall if wall > 0 else 0.0
+        self._wall_report, self._report_sim_ns, self._report_ticks = now, self.sim_ns(), self.counters.ticks
+        c, s = self.counters, self.validator.stats
+        self.get_logger().info(
+            f"real-time factor {rtf:.2f} ({ticks / wall:.0f} ticks/s wall), mode {self.mode}, ticks {c.ticks}, "
+            f"lock-step timeouts {c.lockstep_timeouts}, commands ok {s.accepted} rejected {s.rejected} "
+            f"clamped targets {s.clamped_targets}, faults {c.faults}")
+        self._publish_diagnostics(rtf)
+
+    def _publish_diagnostics(self, rtf: float) -> None:
+        c, s = self.counters, self.validator.stats
+        status = DiagnosticStatus(name=f"{self.get_fully_qualified_name()}: simulation",
+                                  hardware_id="pybullet_nao_h25_v5", message=f"mode {self.mode}")
+        status.level = DiagnosticStatus.WARN if (c.faults or c.lockstep_timeouts) else DiagnosticStatus.OK
+        values = {"real_time_factor": f"{rtf:.3f}", "ticks": c.ticks, "lockstep_timeouts": c.lockstep_timeouts,
+                  "commands_accepted": s.accepted, "commands_rejected": s.rejected,
+                  "last_reject_reason": s.last_reject_reason, "clamped_targets": s.clamped_targets,
+                  "faults": c.faults, "resets": c.resets, "sim_time_s": f"{self.sim_ns() * 1e-9:.3f}"}
+        status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
+        msg = DiagnosticArray(status=[status])
+        msg.header.stamp = self.msgs.clock.clock
+        self.pub_diag.publish(msg)
+
+    def run(self, executor: SingleThreadedExecutor) -> None:
+        tick_wall = self.tick_ns * 1e-9
+        next_deadline = time.monotonic()
+        while rclpy.ok():
+            # Services and parameter requests are served between ticks, so they never see a half-step.
+            executor.spin_once(timeout_sec=0.0)
+            stamp_ns = self.publish_state()
+            next_deadline = max(next_deadline + tick_wall, time.monotonic() - tick_wall)
+            self.await_command(stamp_ns, next_deadline)
+            self.advance()
+            self.report()
+
+
+def _friction(value: float) -> float | None:
+    return None if value < 0 else float(value)
+
+
+def main(args=None) -> int:
+    rclpy.init(args=args)
+    node = None
+    code = 0
+    try:
+        node = NaoSimNode()
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        node.run(executor)
+    except ConfigError as exc:
+        rclpy.logging.get_logger("nao_sim").fatal(f"refusing to start: {exc}")
+        code = 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.report(force=True) if rclpy.ok() else None
+            node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+    return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,76 @@
+"""Start real node processes for integration tests and stop them cleanly (SIGINT, then SIGKILL)."""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+MODULES = {
+    "nao_sim_node": "nao_sim_node.node",
+    "hold_posture": "nao_sim_node.hold_posture",
+    "ak_motion": "ak_motion.node",
+    "ak_vision": "ak_vision.node",
+    "ga_orchestrator": "nao_evo.orchestrator",
+}
+
+
+class NodeProcess:
+    """One node in its own OS process; its output goes to a log file shown when a test fails."""
+
+    def __init__(self, executable: str, *ros_args: str, log_dir: Path, namespace: str = "", params: dict = None,
+                 remaps: dict = None, args: tuple = ()):
+        cmd = [sys.executable, "-m", MODULES[executable], *args, "--ros-args"]
+        if namespace:
+            cmd += ["-r", f"__ns:={namespace}"]
+        for key, value in (params or {}).items():
+            cmd += ["-p", f"{key}:={_param_text(value)}"]
+        for src, dst in (remaps or {}).items():
+            cmd += ["-r", f"{src}:={dst}"]
+        cmd += list(ros_args)
+        self.log_path = Path(log_dir) / f"{executable}{namespace.replace('/', '_')}_{time.monotonic_ns()}.log"
+        self._log = open(self.log_path, "w")
+        self.proc = subprocess.Popen(cmd, cwd=REPO, stdout=self._log, stderr=subprocess.STDOUT,
+                                     env=dict(os.environ), start_new_session=True)
+
+    def alive(self) -> bool:
+        return self.proc.poll() is None
+
+    def output(self) -> str:
+        self._log.flush()
+        return self.log_path.read_text()
+
+    def stop(self, timeout: float = 10.0) -> int:
+        if self.alive():
+            self.proc.send_signal(signal.SIGINT)
+            try:
+                self.proc.wait(timeout)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait(5)
+        self._log.close()
+        return self.proc.returncode
+
+    def kill(self) -> None:
+        self.proc.kill()
+        self.proc.wait(5)
+
+
+def _param_text(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return str(value)
+
+
+def spin_until(node, predicate, timeout: float) -> bool:
+    """Spin a test-side rclpy node until predicate() holds (True) or the timeout passes (False)."""
+    import rclpy
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        rclpy.spin_once(node, timeout_sec=0.05)
+        if predicate():
+            return True
+    return predicate()
