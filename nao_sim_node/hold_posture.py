@@ -14,7 +14,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from .joints import JOINT_NAMES, STAND_INIT
+from .joints import JOINT_NAMES, STAND_INIT_POSITIONS
 from .lockstep_io import PolledSubscription
 from .node import LOCKSTEP_QOS
 
@@ -27,7 +27,7 @@ class HoldPostureNode(Node):
             floating_point_range=[FloatingPointRange(from_value=0.0, to_value=1.0, step=0.0)]))
         self.command = JointState()
         self.command.name = list(JOINT_NAMES)
-        self.command.position = STAND_INIT.tolist()
+        self.command.position = STAND_INIT_POSITIONS.tolist()
         self.answered = 0
         self.pub = self.create_publisher(JointState, "joint_commands", LOCKSTEP_QOS)
         self.states = PolledSubscription(self, JointState, "joint_states", LOCKSTEP_QOS, self._on_state)

@@ -20,14 +20,14 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
                                 SetParametersResult)
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy, HistoryPolicy, qos_profile_sensor_data
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image, Imu, JointState
 from std_srvs.srv import Trigger
 
 from .commands import CommandRejected, CommandValidator, JointCommand
 from .floors import FLOORS
-from .joints import JOINT_NAMES, STAND_INIT, load_joint_limits
+from .joints import JOINT_NAMES, STAND_INIT_POSITIONS, JointLimits
 from .lockstep_io import PolledSubscription, stamp_to_ns, wait_until
 from .ros_messages import StateMessages, camera_messages
 from .variation import TryVariation
@@ -36,6 +36,7 @@ from .world import NaoWorld
 MODES = ("lockstep", "realtime")
 # Reliable, depth 1: the lock-step partner only ever needs the newest state/command.
 LOCKSTEP_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
+CAMERA_QOS = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
 
 
 @dataclass
@@ -65,7 +66,7 @@ class NaoSimNode(Node):
         self.mode = p["mode"]
         self.tick_ns = int(round(1e9 / p["control_rate"]))
         self.clock_base_ns = 0
-        limits = load_joint_limits()
+        limits = JointLimits.from_urdf()
         self.validator = CommandValidator(JOINT_NAMES, limits.lower, limits.upper)
         self.initial_stiffness = float(p["initial_stiffness"])
         self.command = self._stand_command()
@@ -77,8 +78,10 @@ class NaoSimNode(Node):
         self.pub_joints = self.create_publisher(JointState, "joint_states", LOCKSTEP_QOS)
         self.pub_imu = self.create_publisher(Imu, "imu", LOCKSTEP_QOS)
         self.pub_truth = self.create_publisher(Odometry, "ground_truth", 10)
-        self.pub_image = self.create_publisher(Image, "camera/image_raw", qos_profile_sensor_data)
-        self.pub_info = self.create_publisher(CameraInfo, "camera/camera_info", qos_profile_sensor_data)
+        # Reliable (a best-effort subscriber, as camera drivers' users have, matches it too): in lock-step the
+        # sim outruns the wall clock and a dropped frame would cost a trial its distance measurement.
+        self.pub_image = self.create_publisher(Image, "camera/image_raw", CAMERA_QOS)
+        self.pub_info = self.create_publisher(CameraInfo, "camera/camera_info", CAMERA_QOS)
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self.commands = PolledSubscription(self, JointState, "joint_commands", LOCKSTEP_QOS, self._on_command)
         self.create_service(Trigger, "reset", self._on_reset)
@@ -152,7 +155,7 @@ class NaoSimNode(Node):
 
     # ---------------------------------------------------------------- commands and services
     def _stand_command(self) -> JointCommand:
-        return JointCommand(STAND_INIT.copy(), np.full(len(JOINT_NAMES), self.initial_stiffness))
+        return JointCommand(STAND_INIT_POSITIONS.copy(), np.full(len(JOINT_NAMES), self.initial_stiffness))
 
     def _on_command(self, msg: JointState) -> None:
         try:
@@ -176,7 +179,7 @@ class NaoSimNode(Node):
         self._after_reset()
         response.success = True
         response.message = (f"reset to StandInit on {p['floor']} (friction {self.world.friction:.3f}), "
-                            f"seed {p['seed']}, try_seed {p['try_seed']}")
+                            f"seed {p['seed']}, try_seed {p['try_seed']}, stamp_ns={self.sim_ns()}")
         return response
 
     def _after_reset(self) -> None:
