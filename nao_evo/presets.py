@@ -1,0 +1,45 @@
+"""Named GA + trial settings.
+
+paper: Table 2 (lambda 150, mu 15, Omega 20, p_c 1.0, p_m 0.2, phi 0.1), m = 3 tries, 20 s timeout,
+       75 cm walks and pi/2 turns, for all six controllers. mu + Omega * lambda = 3015 individuals,
+       9045 tries per controller.
+quick: an end-to-end smoke evolution: mu 6, lambda 12, Omega 4, m 2 -> 6 + 4 * 12 = 54 individuals,
+       108 tries. At ~1 s wall per try over ROS that is ~2 min on one worker; even if every try ran
+       to the 20 s sim-time timeout (~2.4 s wall each over ROS) it is ~4.5 min on one worker, so it
+       stays under 10 min on 2 cores with room for start-up. The other constants equal `paper`, so
+       quick exercises the same code paths.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from nao_evo.controllers import CONTROLLERS, ControllerTarget
+from nao_evo.ga_params import GAParams
+from nao_evo.trial_params import TrialParams
+
+
+@dataclass(frozen=True)
+class Preset:
+    name: str
+    ga: GAParams
+    trials: TrialParams
+
+    def target(self, controller: str) -> ControllerTarget:
+        return self.trials.target(controller)
+
+    def targets(self) -> dict[str, ControllerTarget]:
+        """All six controllers' requested motions."""
+        return {c: self.trials.target(c) for c in CONTROLLERS}
+
+
+PRESETS: dict[str, Preset] = {
+    "paper": Preset("paper", GAParams(), TrialParams()),
+    "quick": Preset("quick", GAParams(mu=6, lam=12, omega=4), TrialParams(tries=2)),
+}
+
+
+def get_preset(name: str) -> Preset:
+    try:
+        return PRESETS[name]
+    except (KeyError, TypeError):
+        raise ValueError(f"unknown preset {name!r}; valid presets: {', '.join(PRESETS)}") from None

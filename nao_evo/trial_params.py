@@ -1,0 +1,42 @@
+"""How one individual is tried: m tries, the timeout, and the requested motions (Section 5.2.2)."""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, fields
+import math
+from typing import Any, Mapping
+
+from nao_evo.controllers import ControllerTarget, check_controller
+
+
+@dataclass(frozen=True)
+class TrialParams:
+    tries: int = 3                      # m: consecutive tries per individual (paper: 3)
+    timeout_s: float = 20.0             # t_TIMEOUT of Formula 1 (paper: a try takes up to 20 s)
+    distance_m: float = 0.75            # walks: distance to cover (paper: 75 cm)
+    turn_angle_rad: float = math.pi / 2  # turns: angle to turn (ours; the paper names none)
+
+    def __post_init__(self):
+        if isinstance(self.tries, bool) or not isinstance(self.tries, int) or self.tries < 1:
+            raise ValueError(f"tries must be an integer >= 1, got {self.tries!r}")
+        for name in ("timeout_s", "distance_m", "turn_angle_rad"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                    or not math.isfinite(value) or value <= 0:
+                raise ValueError(f"{name} must be a positive number, got {value!r}")
+
+    def target(self, controller: str) -> ControllerTarget:
+        """The controller's requested motion: distance_m for walks, turn_angle_rad for turns."""
+        check_controller(controller)
+        is_turn = controller.startswith("turn_")
+        return ControllerTarget(controller, self.turn_angle_rad if is_turn else self.distance_m)
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "TrialParams":
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise ValueError(f"unknown trial parameters: {', '.join(unknown)}; valid: {', '.join(sorted(known))}")
+        return cls(**data)
