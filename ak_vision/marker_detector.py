@@ -1,0 +1,191 @@
+"""Find the red and blue hat discs in an RGB image and judge each one: ok, missing, partly hidden,
+not a disc, or ambiguous.
+
+Pipeline per colour: seed mask (colour_segmentation) -> 8-connected components (OpenCV, the fastest
+labelling available here) -> sub-pixel measurement (blob_measurement) -> sanity checks against the
+disc the camera should see at marker_height at that pixel: soft area / expected area, and the
+shape of the second moments mapped back to the marker plane (a full disc is isotropic there).
+Exactly one plausible blob per colour is required; nothing is guessed.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+
+from .blob_measurement import RING_MARGIN, BlobMeasurement, measure_blob
+from .camera_model import PinholeCamera
+from .colour_segmentation import BLUE, RED, ColourSpec, seed_mask
+from .markers import MarkerGeometry
+
+OK = "ok"
+MISSING = "missing"
+PARTLY_HIDDEN = "partly_hidden"
+NOT_A_DISC = "not_a_disc"
+AMBIGUOUS = "ambiguous"
+
+
+@dataclass(frozen=True)
+class BlobChecks:
+    """Acceptance limits of a disc blob (ratios to the expected disc at marker_height)."""
+    speckle_area_ratio: float = 0.15   # smaller blobs are ignored as noise or glints
+    min_area_ratio: float = 0.75       # below: partly hidden
+    max_area_ratio: float = 1.5        # above: not the disc (or a much lower/higher one)
+    max_elongation: float = 1.3        # sqrt of the moment eigenvalue ratio on the marker plane
+    max_moment_radius_ratio: float = 1.3  # 2 sqrt(mean moment eigenvalue) / disc radius
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.speckle_area_ratio < self.min_area_ratio < 1.0 < self.max_area_ratio:
+            raise ValueError("area ratios must satisfy 0 <= speckle_area_ratio < min_area_ratio < 1 < "
+                             f"max_area_ratio, got {self.speckle_area_ratio}, {self.min_area_ratio}, "
+                             f"{self.max_area_ratio}")
+        if self.max_elongation < 1.0 or self.max_moment_radius_ratio < 1.0:
+            raise ValueError("max_elongation and max_moment_radius_ratio must be >= 1")
+
+
+@dataclass(frozen=True)
+class DiscBlob:
+    colour: str
+    status: str                 # OK, PARTLY_HIDDEN or NOT_A_DISC
+    measurement: BlobMeasurement
+    expected_area: float        # px^2
+    expected_radius: float      # px
+    area_ratio: float
+    elongation: float
+    covariance: np.ndarray      # 2x2 px^2: measurement covariance + occlusion inflation
+
+    @property
+    def centroid(self) -> np.ndarray:
+        return self.measurement.centroid
+
+
+@dataclass(frozen=True)
+class ColourDetection:
+    colour: str
+    status: str                 # OK, MISSING, PARTLY_HIDDEN, NOT_A_DISC, AMBIGUOUS
+    blob: DiscBlob | None       # the accepted blob when status == OK
+    candidates: tuple[DiscBlob, ...] = field(default_factory=tuple)
+    detail: str = ""
+
+
+@dataclass(frozen=True)
+class MarkerDetection:
+    red: ColourDetection
+    blue: ColourDetection
+
+    @property
+    def ok(self) -> bool:
+        return self.red.status == OK and self.blue.status == OK
+
+
+class MarkerDetector:
+    def __init__(self, camera: PinholeCamera, geometry: MarkerGeometry,
+                 checks: BlobChecks = BlobChecks(), red: ColourSpec = RED, blue: ColourSpec = BLUE):
+        self.camera = camera
+        self.geometry = geometry
+        self.checks = checks
+        self.specs = (red, blue)
+        # Conservative lower bound of the expected disc area anywhere in the image, to drop specks early.
+        smallest = self._expected_area_at(self._farthest_corner())[0]
+        self._min_pixels = max(3, int(checks.speckle_area_ratio * smallest))
+        # Search on every 2nd pixel when the smallest disc still spans >= 4 px radius there.
+        self._stride = 2 if math.sqrt(smallest / math.pi) >= 4.0 else 1
+
+    def detect(self, rgb: np.ndarray) -> MarkerDetection:
+        intr = self.camera.intrinsics
+        if not isinstance(rgb, np.ndarray) or rgb.dtype != np.uint8 or rgb.shape != (intr.height, intr.width, 3):
+            shape = getattr(rgb, "shape", None)
+            dtype = getattr(rgb, "dtype", None)
+            raise ValueError(f"rgb must be a uint8 array of shape ({intr.height}, {intr.width}, 3), "
+                             f"got shape {shape} dtype {dtype}")
+        red, blue = (self._detect_colour(rgb, spec) for spec in self.specs)
+        return MarkerDetection(red, blue)
+
+    def _detect_colour(self, rgb: np.ndarray, spec: ColourSpec) -> ColourDetection:
+        step = self._stride
+        coarse = seed_mask(rgb[::step, ::step], spec).view(np.uint8)
+        # Dilation joins coarse pieces of one disc, so each disc is measured once, whole.
+        coarse = cv2.dilate(coarse, np.ones((3, 3), np.uint8))
+        n, _, stats, _ = cv2.connectedComponentsWithStats(coarse, connectivity=8)
+        height, width = rgb.shape[:2]
+        pad = step + RING_MARGIN
+        blobs: list[DiscBlob] = []
+        for k in range(1, n):
+            x, y, w, h = (int(stats[k, i]) for i in (cv2.CC_STAT_LEFT, cv2.CC_STAT_TOP,
+                                                      cv2.CC_STAT_WIDTH, cv2.CC_STAT_HEIGHT))
+            u0, v0 = max(x * step - pad, 0), max(y * step - pad, 0)
+            u1, v1 = min((x + w) * step + pad, width), min((y + h) * step + pad, height)
+            patch = rgb[v0:v1, u0:u1]
+            fine = seed_mask(patch, spec).view(np.uint8)
+            m, labels, fstats, _ = cv2.connectedComponentsWithStats(fine, connectivity=8)
+            for j in range(1, m):
+                if fstats[j, cv2.CC_STAT_AREA] < self._min_pixels:
+                    continue
+                meas = measure_blob(patch, labels == j, (u0, v0), (height, width), spec)
+                if any(np.linalg.norm(b.centroid - meas.centroid) < 0.5 for b in blobs):
+                    continue  # the same blob seen from an overlapping region
+                blob = self._judge(spec.name, meas)
+                if blob is not None:
+                    blobs.append(blob)
+        return _summarise(spec.name, blobs)
+
+    def _expected_area_at(self, uv: np.ndarray) -> tuple[float, np.ndarray]:
+        jac = self.camera.plane_to_image_jacobian(uv, self.geometry.marker_height)
+        return self.geometry.disc_area * abs(float(np.linalg.det(jac))), jac
+
+    def _farthest_corner(self) -> np.ndarray:
+        i = self.camera.intrinsics
+        corners = np.array([[0, 0], [i.width - 1, 0], [0, i.height - 1], [i.width - 1, i.height - 1]], float)
+        dist = [np.linalg.norm(self.camera.back_project(c, self.geometry.marker_height) - self.camera.centre)
+                for c in corners]
+        return corners[int(np.argmax(dist))]
+
+    def _judge(self, colour: str, m: BlobMeasurement) -> DiscBlob | None:
+        expected, jac = self._expected_area_at(m.centroid)
+        ratio = m.area / expected
+        c = self.checks
+        if ratio < c.speckle_area_ratio:
+            return None
+        # Moments mapped onto the marker plane: a full disc of radius R gives (R^2 / 4) I there.
+        jinv = np.linalg.inv(jac)
+        plane_moments = jinv @ m.moments @ jinv.T
+        eig = np.clip(np.linalg.eigvalsh(plane_moments), 1e-12, None)
+        elongation = math.sqrt(eig[1] / eig[0])
+        moment_radius = 2.0 * math.sqrt(eig.mean())
+        radius_px = math.sqrt(expected / math.pi)
+        if ratio > c.max_area_ratio or moment_radius > c.max_moment_radius_ratio * self.geometry.disc_radius:
+            status = NOT_A_DISC
+        elif ratio < c.min_area_ratio or m.touches_border:
+            status = PARTLY_HIDDEN
+        elif elongation > c.max_elongation:
+            status = PARTLY_HIDDEN
+        else:
+            status = OK
+        # A missing area fraction f moves the centroid by at most f / (1 - f) * radius (cut at the rim).
+        f = min(max(0.0, 1.0 - ratio), 0.9)
+        occlusion_std = f / (1.0 - f) * radius_px
+        cov = m.covariance + occlusion_std ** 2 * np.eye(2)
+        return DiscBlob(colour, status, m, expected, radius_px, ratio, elongation, cov)
+
+
+def _summarise(colour: str, blobs: list[DiscBlob]) -> ColourDetection:
+    good = [b for b in blobs if b.status == OK]
+    cands = tuple(blobs)
+    if len(good) == 1:
+        return ColourDetection(colour, OK, good[0], cands, "")
+    if len(good) > 1:
+        where = ", ".join(f"({b.centroid[0]:.1f}, {b.centroid[1]:.1f})" for b in good)
+        return ColourDetection(colour, AMBIGUOUS, None, cands, f"{len(good)} plausible {colour} discs at {where} px")
+    partial = [b for b in blobs if b.status == PARTLY_HIDDEN]
+    if partial:
+        b = max(partial, key=lambda x: x.area_ratio)
+        why = "touches the image border" if b.measurement.touches_border else \
+            f"area {b.area_ratio:.0%} of expected, elongation {b.elongation:.2f}"
+        return ColourDetection(colour, PARTLY_HIDDEN, None, cands, f"{colour} disc partly hidden: {why}")
+    if blobs:
+        b = max(blobs, key=lambda x: x.area_ratio)
+        return ColourDetection(colour, NOT_A_DISC, None, cands,
+                               f"{colour} blob is not the disc: area {b.area_ratio:.0%} of expected")
+    return ColourDetection(colour, MISSING, None, cands, f"no {colour} disc in the image")
