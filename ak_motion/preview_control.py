@@ -1,0 +1,110 @@
+"""LIPM ZMP preview control after Kajita et al. (ICRA 2003), one horizontal axis at a time.
+
+Cart-table model with jerk input; the integral-error form and its gains follow nao_facts.md
+section 7. Gains depend only on (dt, z_c, weights) and are cached, because a GA builds one walk
+engine per individual and the discrete Riccati solve costs about a millisecond.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+from scipy.linalg import solve_discrete_are
+
+GRAVITY = 9.81          # m/s^2
+PREVIEW_TIME = 1.0      # s; NAO gains fall below 1% of G_d(1) after ~0.9 s (facts sheet)
+Q_ERROR = 1.0
+R_JERK = 1e-6
+Z_C_RESOLUTION = 0.001  # m; z_c is rounded to this so that nearby hip heights share one gain set
+
+
+@dataclass(frozen=True)
+class PreviewGains:
+    dt: float
+    z_c: float
+    A: np.ndarray        # 3x3 state transition of [c, c', c'']
+    B: np.ndarray        # 3 jerk input
+    C: np.ndarray        # 3 ZMP output row
+    G_i: float           # integral-error gain
+    G_x: np.ndarray      # 3 state-feedback gain
+    G_d: np.ndarray      # N preview gains for p_ref[k+1 .. k+N]
+
+    @property
+    def horizon(self) -> int:
+        return len(self.G_d)
+
+
+def lipm_matrices(dt: float, z_c: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Discrete cart-table model with jerk input: x[k+1] = A x[k] + B u[k], p[k] = C x[k]."""
+    A = np.array([[1.0, dt, dt * dt / 2.0], [0.0, 1.0, dt], [0.0, 0.0, 1.0]])
+    B = np.array([dt ** 3 / 6.0, dt * dt / 2.0, dt])
+    C = np.array([1.0, 0.0, -z_c / GRAVITY])
+    return A, B, C
+
+
+def preview_gains(dt: float, z_c: float) -> PreviewGains:
+    """Gains for period dt [s] and CoM height z_c [m] (z_c rounded to 1 mm); cached."""
+    if not (dt > 0.0 and np.isfinite(dt)):
+        raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
+    if not (0.05 <= z_c <= 2.0):
+        raise ValueError(f"z_c must be a CoM height in [0.05, 2.0] m, got {z_c!r}")
+    return _cached_gains(round(dt, 9), round(z_c / Z_C_RESOLUTION) * Z_C_RESOLUTION)
+
+
+@lru_cache(maxsize=512)
+def _cached_gains(dt: float, z_c: float) -> PreviewGains:
+    A, B, C = lipm_matrices(dt, z_c)
+    # Error-augmented system: state [e, dx], so the controller has integral action on the ZMP error.
+    At = np.zeros((4, 4))
+    At[0, 0] = 1.0
+    At[0, 1:] = C @ A
+    At[1:, 1:] = A
+    Bt = np.concatenate(([C @ B], B)).reshape(4, 1)
+    It = np.array([1.0, 0.0, 0.0, 0.0]).reshape(4, 1)
+    Q = np.diag([Q_ERROR, 0.0, 0.0, 0.0])
+    R = np.array([[R_JERK]])
+    P = solve_discrete_are(At, Bt, Q, R)
+    S = float(R_JERK + (Bt.T @ P @ Bt)[0, 0])
+    K = (Bt.T @ P @ At) / S
+    G_i, G_x = float(K[0, 0]), K[0, 1:].copy()
+    Ac = At - Bt @ K
+    n = max(1, int(round(PREVIEW_TIME / dt)))
+    G_d = np.empty(n)
+    G_d[0] = -G_i
+    X = -Ac.T @ P @ It
+    for j in range(1, n):
+        G_d[j] = float((Bt.T @ X)[0, 0]) / S
+        X = Ac.T @ X
+    for arr in (A, B, C, G_x, G_d):
+        arr.setflags(write=False)
+    return PreviewGains(dt, z_c, A, B, C, G_i, G_x, G_d)
+
+
+class PreviewController:
+    """Tracks a previewed ZMP reference on one axis; state is the CoM [position, velocity, acceleration]."""
+
+    def __init__(self, gains: PreviewGains, com: float, com_velocity: float = 0.0) -> None:
+        self.gains = gains
+        self.state = np.array([com, com_velocity, 0.0])
+        self.error_sum = 0.0
+
+    @property
+    def com(self) -> float:
+        return float(self.state[0])
+
+    @property
+    def zmp(self) -> float:
+        """ZMP of the model at the current state."""
+        return float(self.gains.C @ self.state)
+
+    def step(self, zmp_now: float, zmp_future: np.ndarray) -> float:
+        """Advance one period. zmp_now = p_ref[k]; zmp_future = p_ref[k+1 .. k+N]. Returns the new CoM."""
+        g = self.gains
+        if len(zmp_future) != g.horizon:
+            raise ValueError(f"zmp_future must hold {g.horizon} samples (preview {PREVIEW_TIME} s), "
+                             f"got {len(zmp_future)}")
+        self.error_sum += float(g.C @ self.state) - zmp_now
+        u = -g.G_i * self.error_sum - float(g.G_x @ self.state) - float(g.G_d @ zmp_future)
+        self.state = g.A @ self.state + g.B * u
+        return float(self.state[0])
