@@ -95,10 +95,10 @@ class GenomeSpace:
         if vector.shape != (len(self),):
             raise GenomeSpaceError(f"genome must have {len(self)} loci, got shape {vector.shape}")
         for i, b in enumerate(self.loci):
-            value = vector[i]
+            value = float(vector[i])
             if not (math.isfinite(value) and b.low <= value <= b.high):
                 raise GenomeSpaceError(f"{b.name} must be in [{b.low:g}, {b.high:g}], got {value!r}")
-            if b.is_int and not float(value).is_integer():
+            if b.is_int and not value.is_integer():
                 raise GenomeSpaceError(
                     f"{b.name} must be an integer in [{b.low:g}, {b.high:g}], got {value!r}")
         return vector

@@ -87,10 +87,15 @@ class RunConfig:
         return replace(self, seed=seed)
 
     def differences(self, other: "RunConfig") -> list[str]:
-        """'field: this vs other' for every differing leaf field (dotted paths)."""
-        mine, theirs = _flatten(self.to_dict()), _flatten(other.to_dict())
-        return [f"{key}: {mine.get(key, '<absent>')!r} vs {theirs.get(key, '<absent>')!r}"
-                for key in sorted(set(mine) | set(theirs)) if mine.get(key) != theirs.get(key)]
+        return config_differences(self.to_dict(), other.to_dict())
+
+
+def config_differences(first: Mapping[str, Any], second: Mapping[str, Any]) -> list[str]:
+    """'field: first vs second' for every differing leaf field of two to_dict() forms (dotted paths,
+    genome_space by locus name)."""
+    mine, theirs = _flatten(dict(first)), _flatten(dict(second))
+    return [f"{key}: {mine.get(key, '<absent>')!r} vs {theirs.get(key, '<absent>')!r}"
+            for key in sorted(set(mine) | set(theirs)) if mine.get(key) != theirs.get(key)]
 
 
 def _flatten(value: Any, prefix: str = "") -> dict[str, Any]:
