@@ -26,7 +26,7 @@ from sensor_msgs.msg import CameraInfo, Image, Imu, JointState
 from std_srvs.srv import Trigger
 
 from .commands import CommandRejected, CommandValidator, JointCommand
-from .floors import FLOORS
+from .floors import floor_names
 from .joints import JOINT_NAMES, STAND_INIT_POSITIONS, JointLimits
 from .lockstep_io import PolledSubscription, stamp_to_ns, wait_until
 from .ros_messages import StateMessages, camera_messages
@@ -36,6 +36,8 @@ from .world import NaoWorld
 MODES = ("lockstep", "realtime")
 # Reliable, depth 1: the lock-step partner only ever needs the newest state/command.
 LOCKSTEP_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
+# Commands queue up to 10: every command is validated and applied in order (the newest wins), none is lost.
+COMMAND_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
 CAMERA_QOS = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
 
 
@@ -57,12 +59,11 @@ class NaoSimNode(Node):
         super().__init__("nao_sim", **kwargs)
         self._declare_parameters()
         p = self._params()
-        if p["floor"] not in FLOORS:
-            raise ConfigError(f"unknown floor '{p['floor']}'; valid floors: {', '.join(FLOORS)}")
+        if p["floor"] not in floor_names():
+            raise ConfigError(f"unknown floor '{p['floor']}'; valid floors: {', '.join(floor_names())}")
         if p["mode"] not in MODES:
             raise ConfigError(f"unknown mode '{p['mode']}'; valid modes: {', '.join(MODES)}")
-        self.world = NaoWorld(floor=p["floor"], friction=_friction(p["friction"]), seed=p["seed"],
-                              physics_rate=p["physics_rate"], control_rate=p["control_rate"])
+        self.world = self._make_world(p)
         self.mode = p["mode"]
         self.tick_ns = int(round(1e9 / p["control_rate"]))
         self.clock_base_ns = 0
@@ -83,7 +84,7 @@ class NaoSimNode(Node):
         self.pub_image = self.create_publisher(Image, "camera/image_raw", CAMERA_QOS)
         self.pub_info = self.create_publisher(CameraInfo, "camera/camera_info", CAMERA_QOS)
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        self.commands = PolledSubscription(self, JointState, "joint_commands", LOCKSTEP_QOS, self._on_command)
+        self.commands = PolledSubscription(self, JointState, "joint_commands", COMMAND_QOS, self._on_command)
         self.create_service(Trigger, "reset", self._on_reset)
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
@@ -93,8 +94,13 @@ class NaoSimNode(Node):
         self._report_sim_ns = 0
         self._report_ticks = 0
         self.get_logger().info(
-            f"NAO simulation ready: floor {p['floor']} (friction {self.world.friction:.2f}), mode {self.mode}, "
+            f"NAO simulation ready: floor {p['floor']} (friction {self.world.material.lateral_friction:.2f}), mode {self.mode}, "
             f"physics {p['physics_rate']:g} Hz, control {p['control_rate']:g} Hz, camera {p['camera_rate']:g} Hz")
+
+    def _make_world(self, p: dict) -> NaoWorld:
+        self._world_floor = (p["floor"], _friction(p["friction"]))
+        return NaoWorld(floor=p["floor"], friction=_friction(p["friction"]), seed=p["seed"],
+                        physics_rate=p["physics_rate"], control_rate=p["control_rate"])
 
     # ---------------------------------------------------------------- parameters
     def _declare_parameters(self) -> None:
@@ -105,7 +111,7 @@ class NaoSimNode(Node):
             if ir:
                 d.integer_range = [IntegerRange(from_value=ir[0], to_value=ir[1], step=1)]
             return d
-        floors = ", ".join(FLOORS)
+        floors = ", ".join(floor_names())
         self.declare_parameter("floor", "carpet", desc(f"floor material, one of: {floors}; applied at reset"))
         self.declare_parameter("friction", -1.0, desc(
             "custom floor friction coefficient (Coulomb, >0) overriding the material's; -1 = the material's; "
@@ -140,9 +146,9 @@ class NaoSimNode(Node):
 
     def _on_set_parameters(self, params) -> SetParametersResult:
         for param in params:
-            if param.name == "floor" and param.value not in FLOORS:
+            if param.name == "floor" and param.value not in floor_names():
                 return SetParametersResult(successful=False, reason=(
-                    f"floor: unknown '{param.value}'; valid floors: {', '.join(FLOORS)}"))
+                    f"floor: unknown '{param.value}'; valid floors: {', '.join(floor_names())}"))
             if param.name == "mode" and param.value not in MODES:
                 return SetParametersResult(successful=False, reason=(
                     f"mode: unknown '{param.value}'; valid modes: {', '.join(MODES)}"))
@@ -171,14 +177,17 @@ class NaoSimNode(Node):
         if p["try_seed"] >= 0:
             variation = TryVariation.sample(np.random.default_rng(p["try_seed"]))
         try:
-            self.world.reset(seed=p["seed"], variation=variation, floor=p["floor"],
-                             friction=_friction(p["friction"]))
+            if (p["floor"], _friction(p["friction"])) != self._world_floor:
+                replacement = self._make_world(p)  # a new floor is a new world; built before the old one goes
+                self.world.close()
+                self.world = replacement
+            self.world.reset(seed=p["seed"], variation=variation)
         except ValueError as exc:
             response.success, response.message = False, f"reset refused: {exc}"
             return response
         self._after_reset()
         response.success = True
-        response.message = (f"reset to StandInit on {p['floor']} (friction {self.world.friction:.3f}), "
+        response.message = (f"reset to StandInit on {p['floor']} (friction {self.world.material.lateral_friction:.3f}), "
                             f"seed {p['seed']}, try_seed {p['try_seed']}, stamp_ns={self.sim_ns()}")
         return response
 
@@ -253,7 +262,7 @@ class NaoSimNode(Node):
             self.get_logger().error(
                 f"physics fault: non-finite state at t={self.sim_ns() * 1e-9:.3f} s; world reset to StandInit "
                 f"({self.counters.faults} faults so far)")
-            self.world.reset()
+            self.world.reset(seed=self.get_parameter("seed").value)
             self._after_reset()
 
     def report(self, force: bool = False) -> None:
@@ -271,14 +280,14 @@ class NaoSimNode(Node):
             f"real-time factor {rtf:.2f} ({ticks / wall:.0f} ticks/s wall), mode {self.mode}, ticks {c.ticks}, "
             f"lock-step timeouts {c.lockstep_timeouts}, commands ok {s.accepted} rejected {s.rejected} "
             f"clamped targets {s.clamped_targets}, faults {c.faults}")
-        self._publish_diagnostics(rtf)
+        self._publish_diagnostics(rtf, ticks / wall if wall > 0 else 0.0)
 
-    def _publish_diagnostics(self, rtf: float) -> None:
+    def _publish_diagnostics(self, rtf: float, tick_rate: float) -> None:
         c, s = self.counters, self.validator.stats
         status = DiagnosticStatus(name=f"{self.get_fully_qualified_name()}: simulation",
                                   hardware_id="pybullet_nao_h25_v5", message=f"mode {self.mode}")
         status.level = DiagnosticStatus.WARN if (c.faults or c.lockstep_timeouts) else DiagnosticStatus.OK
-        values = {"real_time_factor": f"{rtf:.3f}", "ticks": c.ticks, "lockstep_timeouts": c.lockstep_timeouts,
+        values = {"real_time_factor": f"{rtf:.3f}", "ticks_per_wall_second": f"{tick_rate:.1f}", "ticks": c.ticks, "lockstep_timeouts": c.lockstep_timeouts,
                   "commands_accepted": s.accepted, "commands_rejected": s.rejected,
                   "last_reject_reason": s.last_reject_reason, "clamped_targets": s.clamped_targets,
                   "faults": c.faults, "resets": c.resets, "sim_time_s": f"{self.sim_ns() * 1e-9:.3f}"}

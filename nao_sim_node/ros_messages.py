@@ -50,7 +50,7 @@ class StateMessages:
         imu = self.imu
         imu.header.stamp = js.header.stamp
         o = imu.orientation
-        o.x, o.y, o.z, o.w = (float(v) for v in sensors.imu_quaternion)
+        o.x, o.y, o.z, o.w = (float(v) for v in sensors.imu_orientation)
         w = imu.angular_velocity
         w.x, w.y, w.z = (float(v) for v in sensors.gyro)
         a = imu.linear_acceleration
@@ -64,9 +64,9 @@ class StateMessages:
         p = odo.pose.pose.position
         p.x, p.y, p.z = (float(v) for v in truth.position)
         q = odo.pose.pose.orientation
-        q.x, q.y, q.z, q.w = (float(v) for v in truth.quaternion)
+        q.x, q.y, q.z, q.w = (float(v) for v in truth.orientation)
         # nav_msgs/Odometry: the twist is expressed in child_frame_id (the torso).
-        rot = _quat_to_matrix(truth.quaternion)
+        rot = _quat_to_matrix(truth.orientation)
         v_body = rot.T @ np.asarray(truth.linear_velocity, dtype=float)
         w_body = rot.T @ np.asarray(truth.angular_velocity, dtype=float)
         lin, ang = odo.twist.twist.linear, odo.twist.twist.angular
