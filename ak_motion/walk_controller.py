@@ -1,0 +1,162 @@
+"""WalkController: the per-tick walk logic the ak_motion node and the in-process trials share.
+
+Takes a command (primitive, target), consumes one sensor reading per control tick and returns the
+joint command (always passed through JointSafety). Status state machine:
+
+    idle --command--> accepted --tick--> walking --engine done--> done
+                                           |--fall (IMU)-------> fallen   (goes limp; reset() re-arms)
+                                           |--timeout_s--------> timeout  (holds the last command)
+                                           '--abort()----------> aborted  (holds the last command)
+
+A new command is accepted from idle, done, timeout and aborted. The engine is stepped with the fixed
+motion cycle control_dt (NaoQi's 20 ms), so a walk's commands do not depend on clock jitter.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Mapping, Protocol
+
+import numpy as np
+
+from nao_sim_node.joints import NUM_JOINTS
+from ak_motion.fall_detector import FallDetector
+from ak_motion.footsteps import check_primitive
+from ak_motion.joint_safety import JointSafety
+from ak_motion.loci import check_genome
+from ak_motion.walk_engine import JointTargets, WalkEngine
+from ak_motion.walk_parameters import IDLE_STIFFNESS
+
+IDLE, ACCEPTED, WALKING, DONE, FALLEN, TIMEOUT, ABORTED = (
+    "idle", "accepted", "walking", "done", "fallen", "timeout", "aborted")
+STATES = (IDLE, ACCEPTED, WALKING, DONE, FALLEN, TIMEOUT, ABORTED)
+FALLEN_STIFFNESS = 0.1      # limp enough not to fight the floor, not so limp that the joints flop
+CONTROL_DT = 0.02
+
+
+class SensorReading(Protocol):
+    time: float                 # s
+    q: np.ndarray               # 26 rad
+    dq: np.ndarray              # 26 rad/s
+    imu_orientation: np.ndarray  # x y z w
+    gyro: np.ndarray            # rad/s
+    accel: np.ndarray           # m/s^2
+
+
+@dataclass(frozen=True)
+class Reading:
+    """A plain SensorReading (e.g. built by the ROS node from a message)."""
+    time: float
+    q: np.ndarray
+    dq: np.ndarray
+    imu_orientation: np.ndarray
+    gyro: np.ndarray
+    accel: np.ndarray
+
+
+@dataclass(frozen=True)
+class WalkStatus:
+    state: str
+    primitive: str | None
+    target: float | None
+    elapsed: float              # s since the walk's first tick (frozen once the walk ended)
+    message: str = ""
+
+
+class CommandRefused(ValueError):
+    """command() in a state that does not accept one; the message says which."""
+
+
+class WalkController:
+    def __init__(self, genome: Mapping[str, float], timeout_s: float = 20.0,
+                 control_dt: float = CONTROL_DT) -> None:
+        if not timeout_s > 0.0:
+            raise ValueError(f"timeout_s must be > 0 s, got {timeout_s!r}")
+        if not control_dt > 0.0:
+            raise ValueError(f"control_dt must be > 0 s, got {control_dt!r}")
+        self.genome = check_genome(genome)
+        self.timeout_s = float(timeout_s)
+        self.control_dt = float(control_dt)
+        self.safety = JointSafety()
+        self.fall_detector = FallDetector()
+        self._engine: WalkEngine | None = None
+        self._hold: JointTargets | None = None
+        self._state = IDLE
+        self._primitive: str | None = None
+        self._target: float | None = None
+        self._t_start: float | None = None
+        self._elapsed = 0.0
+        self._message = ""
+
+    # ---- commands --------------------------------------------------------------------------------
+    @property
+    def status(self) -> WalkStatus:
+        return WalkStatus(self._state, self._primitive, self._target, self._elapsed, self._message)
+
+    def set_genome(self, genome: Mapping[str, float]) -> None:
+        if self._state in (ACCEPTED, WALKING):
+            raise CommandRefused(f"cannot change the genome while {self._state}")
+        self.genome = check_genome(genome)
+
+    def command(self, primitive: str, target: float) -> None:
+        """Accept a walk; it starts at the next tick from the posture being held."""
+        if self._state not in (IDLE, DONE, TIMEOUT, ABORTED):
+            raise CommandRefused(f"command refused while {self._state}; accepted in idle, done, timeout, "
+                                 f"aborted (after a fall call reset())")
+        self._target = check_primitive(primitive, target)
+        self._primitive = primitive
+        self._state = ACCEPTED
+        self._engine = None
+        self._elapsed = 0.0
+        self._t_start = None
+        self._message = ""
+
+    def abort(self) -> None:
+        if self._state in (ACCEPTED, WALKING):
+            self._finish(ABORTED, "aborted by request")
+
+    def reset(self) -> None:
+        """Back to idle (e.g. after the robot was put back on its feet); holds whatever it reads next."""
+        self._state = IDLE
+        self._engine = None
+        self._hold = None
+        self._primitive = self._target = None
+        self._elapsed = 0.0
+        self._message = ""
+        self.fall_detector.reset()
+        self.safety.previous = None
+
+    # ---- the tick --------------------------------------------------------------------------------
+    def tick(self, reading: SensorReading) -> JointTargets:
+        """One control tick: returns the joint command to send now."""
+        q = np.asarray(reading.q, dtype=float)
+        if q.shape != (NUM_JOINTS,):
+            raise ValueError(f"reading.q must hold {NUM_JOINTS} joint angles, got shape {q.shape}")
+        if self._hold is None:
+            self._hold = JointTargets(q.copy(), np.full(NUM_JOINTS, IDLE_STIFFNESS))
+            self.safety.reset(q)
+        fallen = self.fall_detector.update(reading.time, reading.imu_orientation, reading.gyro)
+        if fallen and self._state != FALLEN:
+            self._finish(FALLEN, f"tilt {self.fall_detector.tilt:.2f} rad", reading.time)
+            self._hold = JointTargets(q.copy(), np.full(NUM_JOINTS, FALLEN_STIFFNESS))
+            self.safety.reset(q)
+        elif self._state == ACCEPTED:
+            self._engine = WalkEngine(self.genome, self._primitive, self._target, self._hold.positions)
+            self._t_start = reading.time
+            self._state = WALKING
+        if self._state == WALKING:
+            self._elapsed = reading.time - self._t_start
+            if self._elapsed > self.timeout_s:
+                self._finish(TIMEOUT, f"not finished after {self.timeout_s:g} s", reading.time)
+            else:
+                self._hold = self._engine.step(self.control_dt)
+                if self._engine.finished:
+                    self._finish(DONE, "", reading.time)
+        positions = self.safety.apply(self._hold.positions, self.control_dt)
+        return JointTargets(positions, self._hold.stiffness)
+
+    def _finish(self, state: str, message: str, time: float | None = None) -> None:
+        if time is not None and self._t_start is not None:
+            self._elapsed = time - self._t_start
+        self._state = state
+        self._message = message
+        self._engine = None
