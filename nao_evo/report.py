@@ -23,6 +23,7 @@ from typing import Sequence
 
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
 from nao_evo.fitness import Evaluation
 from nao_evo.generation_stats import GenerationStats
@@ -73,6 +74,7 @@ def render_figure3(history: Sequence[GenerationStats], unit: str, path: pathlib.
     axis.plot(gens, [s.population_best for s in history], "o-", label="best fitness")
     axis.plot(gens, [s.mean_fitness for s in history], "s-", label="average fitness")
     axis.set_xlabel("generation")
+    axis.xaxis.set_major_locator(MaxNLocator(integer=True))
     axis.set_ylabel("fitness (Formula 1, lower is better)")
     second = axis.twinx()
     second.plot(gens, [s.mean_time_s for s in history], "^--", color="tab:green", label="average time [s]")
@@ -95,6 +97,7 @@ def render_figure4(history: Sequence[GenerationStats], path: pathlib.Path, title
     axis.plot(gens, [s.moving for s in history], "o-", label="total moving")
     axis.plot(gens, [s.stable for s in history], "s-", label="total stable")
     axis.set_xlabel("generation")
+    axis.xaxis.set_major_locator(MaxNLocator(integer=True))
     axis.set_ylabel("individuals")
     axis.set_ylim(bottom=0)
     axis.legend(loc="lower right")

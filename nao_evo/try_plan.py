@@ -8,17 +8,26 @@ The run seed feeds one numpy SeedSequence with two independent child streams:
   their genomes, not from luckier worlds, and the default set can be evaluated on exactly the same
   worlds for the report. Because the streams are separate, changing m does not change the GA's
   random draws, and evaluating never consumes GA randomness (needed for exact resume).
+A try with seed s runs in the world `try_variation(s)` (start jitter, friction and motor scales
+drawn by nao_sim_node.variation.TryVariation.sample from a Generator on SeedSequence(s, spawn_key=(0,)))
+and resets the world with `NaoWorld.reset(seed=s, variation=...)`, whose own Generator on s draws
+the sensor noise; the two streams are independent.
 The price of common random numbers is that evolution may fit these m worlds; the report's
 comparison uses the same worlds, so it measures that fit too (docs/ga.md).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+if TYPE_CHECKING:
+    from nao_sim_node.variation import TryVariation
+
 GA_STREAM = 0
 TRY_STREAM = 1
+VARIATION_STREAM = 0  # under a try seed
 
 
 def _check_seed(seed: int) -> int:
@@ -50,3 +59,13 @@ class TryPlan:
     @property
     def tries(self) -> int:
         return len(self.seeds)
+
+    def variations(self) -> tuple["TryVariation", ...]:
+        return tuple(try_variation(s) for s in self.seeds)
+
+
+def try_variation(seed: int) -> "TryVariation":
+    """The world variation of the try with this seed (same seed, same world)."""
+    from nao_sim_node.variation import TryVariation  # pure numpy; imported late to keep the GA core light
+    sequence = np.random.SeedSequence(_check_seed(seed), spawn_key=(VARIATION_STREAM,))
+    return TryVariation.sample(np.random.Generator(np.random.PCG64(sequence)))

@@ -81,3 +81,10 @@ def test_run_config_round_trips_and_names_its_differences():
     assert not config.differences(RunConfig.create("quick", "walk_forward", "carpet", 7))
     with pytest.raises(ValueError, match="floor must be a name"):
         RunConfig.create("quick", "walk_forward", "wet/tiles", 7)
+
+
+def test_each_try_seed_names_one_reproducible_world_variation():
+    plan = TryPlan.for_run(42, 3)
+    first, again = plan.variations(), TryPlan.for_run(42, 3).variations()
+    assert first == again and len(set(first)) == 3
+    assert all(0.9 < v.friction_scale < 1.1 for v in first)
