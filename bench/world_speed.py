@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pybullet as pb
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from nao_sim_node.joints import JOINT_INDEX, STAND_INIT_POSITIONS  # noqa: E402
@@ -32,6 +33,20 @@ def time_ticks(world: NaoWorld, ticks: int, with_sensors: bool) -> float:
         if with_sensors:
             world.sensors()
     return time.perf_counter() - start
+
+
+class PhysicsClock:
+    """Wraps pybullet.stepSimulation to add up its wall time (the share physics takes of a tick)."""
+
+    def __init__(self) -> None:
+        self.seconds = 0.0
+        self._inner = pb.stepSimulation
+
+    def __call__(self, *args, **kwargs):
+        start = time.perf_counter()
+        result = self._inner(*args, **kwargs)
+        self.seconds += time.perf_counter() - start
+        return result
 
 
 def time_render(world: NaoWorld, repeats: int) -> float:
@@ -57,14 +72,22 @@ def main() -> None:
         world.reset(seed=1)
     print(f"reset: {1e3 * (time.perf_counter() - start) / 20:.2f} ms")
     ticks = round(args.seconds / world.control_dt)
+    world.reset(seed=1)
+    time_ticks(world, ticks // 4, True)    # warm-up: contact caches, allocator
     for label, with_sensors in (("step only", False), ("step + sensors", True)):
         world.reset(seed=1)
-        wall = time_ticks(world, ticks, with_sensors)
+        clock = PhysicsClock()
+        pb.stepSimulation = clock
+        try:
+            wall = time_ticks(world, ticks, with_sensors)
+        finally:
+            pb.stepSimulation = clock._inner
         rate = ticks / wall
         print(f"{label:15s}: {rate:7.0f} control ticks/s  ({1e3 / rate:.3f} ms/tick), "
               f"real-time factor {ticks * world.control_dt / wall:5.1f}, "
               f"physics {ticks * world.substeps / wall:6.0f} steps/s  "
-              f"[{world.substeps} substeps at {1 / world.physics_dt:.0f} Hz]")
+              f"[{world.substeps} substeps at {1 / world.physics_dt:.0f} Hz]; "
+              f"stepSimulation {100 * clock.seconds / wall:.0f}% of the wall time")
     world.close()
     for width, height in ((640, 480), (320, 240)):
         with NaoWorld(floor=args.floor, camera=CameraModel.looking_down(width=width, height=height)) as cam_world:
