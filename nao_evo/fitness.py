@@ -78,10 +78,11 @@ def try_score(result: TryResult, spec: FitnessSpec) -> float:
 
 
 def evaluate_tries(tries: Sequence[TryResult], spec: FitnessSpec) -> Evaluation:
-    """Formula 1 over the given tries, plus the moving and stable flags. A try whose time reached
-    the timeout is returned marked timed_out, so every stored try says whether it completed."""
-    tries = tuple(replace(t, timed_out=True) if t.time_s >= spec.timeout_s and not t.timed_out else t
-                  for t in tries)
+    """Formula 1 over the given tries, plus the moving and stable flags. A try that did not fall but
+    whose time reached the timeout is returned marked timed_out, so every stored try says whether
+    it completed (a fall stays only a fall, whatever time the caller reports for it)."""
+    tries = tuple(replace(t, timed_out=True)
+                  if t.time_s >= spec.timeout_s and not (t.fell or t.timed_out) else t for t in tries)
     if not tries:
         raise ValueError("an evaluation needs at least one try")
     fitness = math.fsum(try_score(t, spec) for t in tries)

@@ -33,6 +33,8 @@ def test_a_fallen_or_timed_out_try_scores_the_worst_value():
     assert try_score(at_timeout, WALK) == 95.0
     evaluation = evaluate_tries([at_timeout], WALK)
     assert evaluation.tries[0].timed_out and not evaluation.tries[0].completed
+    fell_late = TryResult(delta_d=math.nan, time_s=20.0, fell=True, timed_out=False, moved=True)
+    assert not evaluate_tries([fell_late], WALK).tries[0].timed_out  # a fall is not also a timeout
 
 
 def test_fewer_failed_tries_rank_better_and_a_completed_try_beats_any_failure():
