@@ -9,7 +9,7 @@ from __future__ import annotations
 import sys
 
 import rclpy
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
@@ -28,26 +28,33 @@ class HoldPostureNode(Node):
         self.command = JointState()
         self.command.name = list(JOINT_NAMES)
         self.command.position = STAND_INIT_POSITIONS.tolist()
+        self._set_stiffness(self.get_parameter("stiffness").value)
+        self.add_on_set_parameters_callback(self._on_parameters)
         self.answered = 0
         self.pub = self.create_publisher(JointState, "joint_commands", LOCKSTEP_QOS)
         self.states = PolledSubscription(self, JointState, "joint_states", LOCKSTEP_QOS, self._on_state)
 
     def _on_state(self, msg: JointState) -> None:
-        stiffness = self.get_parameter("stiffness").value
-        if len(self.command.effort) != len(JOINT_NAMES) or self.command.effort[0] != stiffness:
-            self.command.effort = [float(stiffness)] * len(JOINT_NAMES)
         self.command.header.stamp = msg.header.stamp
         self.pub.publish(self.command)
         self.answered += 1
 
+    def _set_stiffness(self, value: float) -> None:
+        self.command.effort = [float(value)] * len(JOINT_NAMES)
+
+    def _on_parameters(self, params) -> SetParametersResult:
+        for param in params:
+            if param.name == "stiffness":
+                self._set_stiffness(param.value)
+        return SetParametersResult(successful=True)
+
     def run(self, executor: SingleThreadedExecutor) -> None:
         while rclpy.ok():
-            if self.states.wait(0.05):
-                self.states.poll()
-            else:
-                executor.spin_once(timeout_sec=0.0)
-            if self.answered % 50 == 0:
-                executor.spin_once(timeout_sec=0.0)
+            # Parameter requests are served every 50 answers or when the states pause (an executor
+            # pass costs ~0.2 ms, a lock-step tick budget is ~1.5 ms).
+            if self.states.wait(0.05) and self.states.poll() and self.answered % 50:
+                continue
+            executor.spin_once(timeout_sec=0.0)
 
 
 def main(args=None) -> int:

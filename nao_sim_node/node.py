@@ -34,6 +34,7 @@ from .variation import TryVariation
 from .world import NaoWorld
 
 MODES = ("lockstep", "realtime")
+SERVICE_EVERY = 10
 # Reliable, depth 1: the lock-step partner only ever needs the newest state/command.
 LOCKSTEP_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
 # Commands queue up to 10: every command is validated and applied in order (the newest wins), none is lost.
@@ -301,7 +302,10 @@ class NaoSimNode(Node):
         next_deadline = time.monotonic()
         while rclpy.ok():
             # Services and parameter requests are served between ticks, so they never see a half-step.
-            executor.spin_once(timeout_sec=0.0)
+            # An executor pass costs ~0.2 ms (more than a third of the lock-step overhead), so in lock-step
+            # it runs every SERVICE_EVERY ticks (0.2 s of sim time, a few ms of wall time).
+            if self.mode != "lockstep" or self.counters.ticks % SERVICE_EVERY == 0:
+                executor.spin_once(timeout_sec=0.0)
             stamp_ns = self.publish_state()
             next_deadline = max(next_deadline + tick_wall, time.monotonic() - tick_wall)
             self.await_command(stamp_ns, next_deadline)
