@@ -104,6 +104,27 @@ class CameraPose:
         for name in ("x", "y", "z", "roll", "pitch", "yaw"):
             _finite(name, getattr(self, name))
 
+    @classmethod
+    def from_optical_rotation(cls, position: np.ndarray, r_world_optical: np.ndarray) -> "CameraPose":
+        """From a camera centre and a world <- optical rotation (columns = optical axes in world),
+        e.g. a tf lookup or nao_sim_node.lab_camera.CameraModel. At pitch = +-pi/2 (looking straight
+        down or up) roll and yaw are not separable; roll is then set to 0."""
+        p = np.asarray(position, dtype=float).reshape(-1)
+        r = np.asarray(r_world_optical, dtype=float)
+        if p.size != 3 or r.shape != (3, 3):
+            raise ValueError(f"position must have 3 values and r_world_optical shape (3, 3), got {p.size}, {r.shape}")
+        if not np.allclose(r @ r.T, np.eye(3), atol=1e-6) or np.linalg.det(r) < 0.0:
+            raise ValueError("r_world_optical must be a proper rotation matrix")
+        b = r @ R_BODY_OPTICAL.T  # world <- body
+        pitch = math.asin(max(-1.0, min(1.0, -b[2, 0])))
+        if abs(b[2, 0]) < 1.0 - 1e-9:
+            roll = math.atan2(b[2, 1], b[2, 2])
+            yaw = math.atan2(b[1, 0], b[0, 0])
+        else:  # gimbal lock: put the whole rotation about the vertical into yaw
+            roll = 0.0
+            yaw = math.atan2(-b[0, 1], b[1, 1])
+        return cls(float(p[0]), float(p[1]), float(p[2]), roll, pitch, yaw)
+
     @property
     def position(self) -> np.ndarray:
         return np.array([self.x, self.y, self.z])

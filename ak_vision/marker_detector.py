@@ -10,7 +10,7 @@ Exactly one plausible blob per colour is required; nothing is guessed.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import cv2
 import numpy as np
@@ -19,6 +19,7 @@ from .blob_measurement import RING_MARGIN, BlobMeasurement, measure_blob
 from .camera_model import PinholeCamera
 from .colour_segmentation import BLUE, RED, ColourSpec, seed_mask
 from .markers import MarkerGeometry
+from .occlusion import ABSOLUTE_DEADBAND, PAIR_DEADBAND, missing_fraction, occlusion_std, pair_ratios
 
 OK = "ok"
 MISSING = "missing"
@@ -52,9 +53,10 @@ class DiscBlob:
     measurement: BlobMeasurement
     expected_area: float        # px^2
     expected_radius: float      # px
-    area_ratio: float
+    area_ratio: float           # soft area / expected area
     elongation: float
     covariance: np.ndarray      # 2x2 px^2: measurement covariance + occlusion inflation
+    hidden_fraction: float = 0.0  # area fraction taken as hidden (occlusion module)
 
     @property
     def centroid(self) -> np.ndarray:
@@ -101,7 +103,27 @@ class MarkerDetector:
             raise ValueError(f"rgb must be a uint8 array of shape ({intr.height}, {intr.width}, 3), "
                              f"got shape {shape} dtype {dtype}")
         red, blue = (self._detect_colour(rgb, spec) for spec in self.specs)
+        if red.status == OK and blue.status == OK:
+            red, blue = self._compare_pair(red, blue)
         return MarkerDetection(red, blue)
+
+    def _compare_pair(self, red: ColourDetection, blue: ColourDetection) -> tuple[ColourDetection, ColourDetection]:
+        """Second occlusion check: each disc's area against the other's (same camera, same renderer)."""
+        r, b = red.blob, blue.blob
+        rel = pair_ratios(r.measurement.area, r.expected_area, b.measurement.area, b.expected_area)
+        out = []
+        for det, blob, ratio in ((red, r, rel[0]), (blue, b, rel[1])):
+            if ratio < self.checks.min_area_ratio:
+                out.append(ColourDetection(det.colour, PARTLY_HIDDEN, None, det.candidates,
+                                           f"{det.colour} disc partly hidden: area {ratio:.0%} of the other disc's"))
+                continue
+            f = max(blob.hidden_fraction, missing_fraction(ratio, PAIR_DEADBAND))
+            if f > blob.hidden_fraction:
+                cov = blob.measurement.covariance + occlusion_std(f, blob.expected_radius) ** 2 * np.eye(2)
+                blob = replace(blob, covariance=cov, hidden_fraction=f)
+                det = replace(det, blob=blob)
+            out.append(det)
+        return out[0], out[1]
 
     def _detect_colour(self, rgb: np.ndarray, spec: ColourSpec) -> ColourDetection:
         step = self._stride
@@ -163,11 +185,9 @@ class MarkerDetector:
             status = PARTLY_HIDDEN
         else:
             status = OK
-        # A missing area fraction f moves the centroid by at most f / (1 - f) * radius (cut at the rim).
-        f = min(max(0.0, 1.0 - ratio), 0.9)
-        occlusion_std = f / (1.0 - f) * radius_px
-        cov = m.covariance + occlusion_std ** 2 * np.eye(2)
-        return DiscBlob(colour, status, m, expected, radius_px, ratio, elongation, cov)
+        f = missing_fraction(ratio, ABSOLUTE_DEADBAND)
+        cov = m.covariance + occlusion_std(f, radius_px) ** 2 * np.eye(2)
+        return DiscBlob(colour, status, m, expected, radius_px, ratio, elongation, cov, f)
 
 
 def _summarise(colour: str, blobs: list[DiscBlob]) -> ColourDetection:

@@ -50,7 +50,7 @@ def render_hat(camera: PinholeCamera, hat: HatPose, geometry: MarkerGeometry = M
     if supersample < 1:
         raise ValueError(f"supersample must be >= 1, got {supersample}")
     intr = camera.intrinsics
-    img = np.empty((intr.height, intr.width, 3))
+    img = np.empty((intr.height, intr.width, 3), np.float32)
     img[:] = np.asarray(floor_rgb) * light
     rot = hat.rotation
     centre = np.array([hat.x, hat.y, hat.z])
@@ -66,11 +66,13 @@ def render_hat(camera: PinholeCamera, hat: HatPose, geometry: MarkerGeometry = M
         img[v0:v1 + 1, u0:u1 + 1] = _render_roi(camera, centre, rot, geometry, supersample,
                                                 u0, u1, v0, v1, light, floor_rgb)
     if blur_sigma > 0.0:
-        img = gaussian_filter(img, sigma=(blur_sigma, blur_sigma, 0.0), mode="nearest")
+        img = gaussian_filter(img, sigma=(blur_sigma, blur_sigma, 0.0), mode="nearest").astype(np.float32)
     if noise_sigma > 0.0:
         rng = rng if rng is not None else np.random.default_rng(0)
-        img = img + rng.normal(0.0, noise_sigma, img.shape)
-    return np.clip(np.rint(img * 255.0), 0, 255).astype(np.uint8)
+        img += noise_sigma * rng.standard_normal(img.shape, dtype=np.float32)
+    img *= 255.0
+    np.rint(img, out=img)
+    return np.clip(img, 0, 255).astype(np.uint8)
 
 
 def _render_roi(camera: PinholeCamera, centre: np.ndarray, rot: np.ndarray, geometry: MarkerGeometry,
