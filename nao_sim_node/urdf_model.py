@@ -65,7 +65,8 @@ def default_urdf_path() -> Path:
     except (ImportError, LookupError, OSError, ValueError):
         pass   # no ament index (plain venv) or package not installed
     # <prefix>/lib/pythonX.Y/site-packages/nao_sim_node -> <prefix>/share/nao_evo/urdf
-    candidates.append(here.parents[3] / "share" / PACKAGE_NAME / "urdf" / "nao.urdf")
+    if len(here.parents) > 3:
+        candidates.append(here.parents[3] / "share" / PACKAGE_NAME / "urdf" / "nao.urdf")
     for path in candidates:
         if path.is_file():
             return path

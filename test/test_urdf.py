@@ -140,3 +140,34 @@ def test_marker_hat_geometry(model):
 def test_imu_frame_at_accelerometer(model):
     joint = model.joint_by_child("imu")
     assert joint.parent == "torso" and joint.origin_xyz == pytest.approx((-0.008, 0.00606, 0.027))
+
+
+def test_default_path_in_an_installed_layout(tmp_path, monkeypatch):
+    """A copy of urdf_model.py under <prefix>/lib/python3.11/site-packages finds <prefix>/share/nao_evo/urdf."""
+    import shutil
+    from nao_sim_node import urdf_model
+    package = tmp_path / "lib" / "python3.11" / "site-packages" / "nao_sim_node"
+    share = tmp_path / "share" / "nao_evo" / "urdf"
+    package.mkdir(parents=True)
+    share.mkdir(parents=True)
+    shutil.copy(urdf_model.__file__, package / "urdf_model.py")
+    shutil.copy(default_urdf_path(), share / "nao.urdf")
+    monkeypatch.delenv("AMENT_PREFIX_PATH", raising=False)
+    assert _load_copy(monkeypatch, "installed_urdf_model", package / "urdf_model.py").default_urdf_path() \
+        == share / "nao.urdf"
+    monkeypatch.setenv("AMENT_PREFIX_PATH", str(tmp_path))      # the ament index route
+    (tmp_path / "share" / "ament_index" / "resource_index" / "packages").mkdir(parents=True)
+    (tmp_path / "share" / "ament_index" / "resource_index" / "packages" / "nao_evo").touch()
+    shutil.move(str(package / "urdf_model.py"), str(tmp_path / "urdf_model.py"))   # no relative route left
+    assert _load_copy(monkeypatch, "indexed_urdf_model", tmp_path / "urdf_model.py").default_urdf_path() \
+        == share / "nao.urdf"
+
+
+def _load_copy(monkeypatch, name, path):
+    import importlib.util
+    import sys
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    monkeypatch.setitem(sys.modules, name, module)     # dataclasses look their module up
+    spec.loader.exec_module(module)
+    return module
