@@ -163,3 +163,32 @@ def plan(genome: Mapping[str, float], primitive: str, target: float) -> Footstep
     single = period * (1.0 - DOUBLE_SUPPORT_SHARE)
     return FootstepPlan(primitive, float(target), tuple(steps), period, single, period - single,
                         left, right, feet[1], feet[-1], forward_step)
+
+
+def rotate_remaining(plan_: FootstepPlan, first: int, angle: float) -> FootstepPlan:
+    """The plan with steps first.. rotated by angle [rad] about the feet's midpoint before step first.
+
+    The feet already placed keep their poses; every later placement (and the end stance) turns
+    rigidly, so the same number of steps now ends rotated by angle. This is the walk's per-step
+    heading correction.
+    """
+    if not 0 <= first < len(plan_.steps):
+        raise ValueError(f"first must index a step in [0, {len(plan_.steps) - 1}], got {first}")
+    step = plan_.steps[first]
+    feet = {step.swing_side: step.swing_from, -step.swing_side: step.support}
+    cx, cy = 0.5 * (feet[1].x + feet[-1].x), 0.5 * (feet[1].y + feet[-1].y)
+    c, s = math.cos(angle), math.sin(angle)
+
+    def turned(p: FootPose) -> FootPose:
+        dx, dy = p.x - cx, p.y - cy
+        return FootPose(cx + c * dx - s * dy, cy + s * dx + c * dy, p.yaw + angle)
+
+    steps = list(plan_.steps[:first])
+    for old in plan_.steps[first:]:
+        side = old.swing_side
+        target = turned(old.swing_to)
+        steps.append(Step(side, feet[side], target, feet[-side]))
+        feet[side] = target
+    return FootstepPlan(plan_.primitive, plan_.target, tuple(steps), plan_.step_period,
+                        plan_.single_support, plan_.double_support, plan_.start_left,
+                        plan_.start_right, feet[1], feet[-1], plan_.forward_step)

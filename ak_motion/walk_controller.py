@@ -14,6 +14,7 @@ motion cycle control_dt (NaoQi's 20 ms), so a walk's commands do not depend on c
 from __future__ import annotations
 
 from dataclasses import dataclass
+import math
 from typing import Mapping, Protocol
 
 import numpy as np
@@ -31,6 +32,12 @@ IDLE, ACCEPTED, WALKING, DONE, FALLEN, TIMEOUT, ABORTED = (
 STATES = (IDLE, ACCEPTED, WALKING, DONE, FALLEN, TIMEOUT, ABORTED)
 FALLEN_STIFFNESS = 0.1      # limp enough not to fight the floor, not so limp that the joints flop
 CONTROL_DT = 0.02
+
+
+def yaw_from_quaternion(q_xyzw) -> float:
+    """Heading [rad] of the torso's x axis about world z, for a quaternion (x, y, z, w)."""
+    x, y, z, w = (float(v) for v in q_xyzw)
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
 class SensorReading(Protocol):
@@ -142,12 +149,15 @@ class WalkController:
         elif self._state == ACCEPTED:
             self._engine = WalkEngine(self.genome, self._primitive, self._target, self._hold.positions)
             self._t_start = reading.time
+            self._yaw_start = yaw_from_quaternion(reading.imu_orientation)
             self._state = WALKING
         if self._state == WALKING:
             self._elapsed = reading.time - self._t_start
             if self._elapsed > self.timeout_s:
                 self._finish(TIMEOUT, f"not finished after {self.timeout_s:g} s", reading.time)
             else:
+                yaw = yaw_from_quaternion(reading.imu_orientation)
+                self._engine.observe_heading(math.remainder(yaw - self._yaw_start, math.tau))
                 self._hold = self._engine.step(self.control_dt)
                 if self._engine.finished:
                     self._finish(DONE, "", reading.time)

@@ -17,7 +17,8 @@ from nao_sim_node.joints import JOINT_INDEX, NUM_JOINTS, STAND_INIT_POSITIONS
 from ak_motion.arm_swing import arm_positions
 from ak_motion.body_frames import (LEFT_LEG, RIGHT_LEG, com_offset, sole_in_torso, stand_init_geometry,
                                    torso_frame)
-from ak_motion.footsteps import (END_DOUBLE_SUPPORT, START_DOUBLE_SUPPORT, FootPose, FootstepPlan, plan)
+from ak_motion.footsteps import (END_DOUBLE_SUPPORT, START_DOUBLE_SUPPORT, FootPose, FootstepPlan, plan,
+                                 rotate_remaining)
 from ak_motion.joint_safety import urdf_limits
 from ak_motion.leg_ik import leg_ik, leg_ik_fixed_hyp
 from ak_motion.preview_control import PreviewController, preview_gains
@@ -27,6 +28,11 @@ from ak_motion.walk_parameters import IDLE_STIFFNESS, WalkParameters
 ARMS = JOINT_INDEX["LShoulderPitch"]
 L_HIP_ROLL = JOINT_INDEX["LHipRoll"]
 R_HIP_ROLL = JOINT_INDEX["RHipRoll"]
+# Per-step heading correction from the IMU: share of the measured error removed at each lift-off,
+# capped per step so that one bad reading cannot twist a foot far.
+HEADING_GAIN = 1.0
+MAX_HEADING_CORRECTION = 0.1    # rad per step
+MIN_HEADING_ERROR = 0.002       # rad; smaller errors are left alone (sensor noise)
 
 
 @dataclass(frozen=True)
@@ -79,6 +85,9 @@ class WalkEngine:
         self._com0 = (com0, 0.0)
         self._dt = None
         self.com = np.array(self._com0)
+        self._measured_heading: float | None = None
+        self._next_correction_step = 1
+        self.heading_correction = 0.0   # rad the remaining plan has been turned by, in total
 
     # ---- ZMP reference ---------------------------------------------------------------------------
     def _support_zmp(self, foot: FootPose, side: int) -> tuple[float, float]:
@@ -134,9 +143,41 @@ class WalkEngine:
         cy = self._y_ctrl.step(float(np.interp(now, self._ref_t, self._ref_y)),
                                np.interp(future, self._ref_t, self._ref_y))
         self.time = now + dt
+        self._correct_heading()
         self.com = np.array((cx, cy))
         if self.time >= self.plan.duration - 1e-9:
             self.finished = True
+
+    def observe_heading(self, yaw: float) -> None:
+        """Feed the measured torso yaw [rad] relative to the walk's start (e.g. from the IMU).
+        Without it the engine runs purely open loop."""
+        if not math.isfinite(yaw):
+            raise ValueError(f"yaw must be a finite angle [rad], got {yaw!r}")
+        self._measured_heading = float(yaw)
+
+    def model_heading(self) -> float:
+        """Torso yaw [rad] the engine commands now (mean of the feet's yaws)."""
+        gs = self.gait_state(self.time)
+        return 0.5 * (gs.left.yaw + gs.right.yaw)
+
+    def _correct_heading(self) -> None:
+        pl = self.plan
+        i = self._next_correction_step
+        if i >= len(pl.steps) or self.time < pl.walk_start + i * pl.step_period:
+            return
+        self._next_correction_step = i + 1
+        if self._measured_heading is None:
+            return
+        # The robot turns with its feet, so the gap to the model persists: aim the model's end
+        # heading so that the robot's (model + gap) lands on the requested one.
+        gap = math.remainder(self._measured_heading - self.model_heading(), math.tau)
+        wanted = -HEADING_GAIN * gap - self.heading_correction
+        if abs(wanted) < MIN_HEADING_ERROR:
+            return
+        angle = max(-MAX_HEADING_CORRECTION, min(MAX_HEADING_CORRECTION, wanted))
+        self.plan = rotate_remaining(pl, i, angle)
+        self.heading_correction += angle
+        self._build_zmp_reference()
 
     def step(self, dt: float) -> JointTargets:
         self.advance(dt)
