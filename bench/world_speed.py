@@ -63,7 +63,8 @@ def main() -> None:
     parser.add_argument("--floor", default="carpet")
     parser.add_argument("--renders", type=int, default=10)
     args = parser.parse_args()
-    print(f"OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS')}  OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}")
+    threads = {name: os.environ.get(name) for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS")}
+    print("  ".join(f"{name}={value}" for name, value in threads.items()))
     start = time.perf_counter()
     world = NaoWorld(floor=args.floor)
     print(f"world construction: {1e3 * (time.perf_counter() - start):.1f} ms")

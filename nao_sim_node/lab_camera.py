@@ -45,7 +45,7 @@ class CameraModel:
         object.__setattr__(self, "rotation", rot)
 
     @classmethod
-    def looking_down(cls, position=(0.25, 0.0, 4.0), hfov_deg: float = 30.0,
+    def looking_down(cls, position: tuple[float, float, float] = (0.25, 0.0, 4.0), hfov_deg: float = 30.0,
                      width: int = 640, height: int = 480) -> "CameraModel":
         """Square pixels, fx = fy = (W/2)/tan(HFOV/2), principal point at the image centre."""
         if not 0.0 < hfov_deg < 180.0:

@@ -158,7 +158,8 @@ class NaoWorld:
         self._command_q[_R_HYP] = q[_L_HYP]        # one motor: LHipYawPitch wins
         self._command_k = np.clip(k, 0.0, 1.0)
 
-    def apply_external_force(self, force_world, link: str = "torso", ticks: int = 1) -> None:
+    def apply_external_force(self, force_world: "np.ndarray | tuple[float, float, float]", link: str = "torso",
+                             ticks: int = 1) -> None:
         """Pushes link (at its centre of mass) with force_world [N] during the next `ticks` steps."""
         if link not in self.link_index:
             raise ValueError(f"link {link!r} unknown; valid links: {sorted(self.link_index)}")
@@ -191,7 +192,7 @@ class NaoWorld:
         self._imu_velocity_before = self._imu_state[2]
         self._imu_state = self._read_imu()
 
-    def _push(self, link: int, force: tuple) -> None:
+    def _push(self, link: int, force: tuple[float, float, float]) -> None:
         c = self._client
         if link == -1:
             com = pb.getBasePositionAndOrientation(self._robot, physicsClientId=c)[0]

@@ -9,18 +9,21 @@ import numpy as np
 import pybullet as pb
 
 
-def link_frame_from_inertial(com_pos, com_orn, local_inertial) -> tuple[tuple, tuple]:
+Pose = tuple[tuple[float, ...], tuple[float, ...]]     # (position xyz, quaternion xyzw)
+
+
+def link_frame_from_inertial(com_pos, com_orn, local_inertial: Pose) -> Pose:
     """Torso link frame pose from the base inertial pose; local_inertial = getDynamicsInfo(...)[3:5]."""
     inv_pos, inv_orn = pb.invertTransform(local_inertial[0], local_inertial[1])
     return pb.multiplyTransforms(com_pos, com_orn, inv_pos, inv_orn)
 
 
-def inertial_from_link_frame(link_pos, link_orn, local_inertial) -> tuple[tuple, tuple]:
+def inertial_from_link_frame(link_pos, link_orn, local_inertial: Pose) -> Pose:
     return pb.multiplyTransforms(link_pos, link_orn, local_inertial[0], local_inertial[1])
 
 
-def base_pose_for_stand(robot: int, link_index: dict[str, int], local_inertial, xy_offset,
-                        yaw: float, client: int) -> tuple[tuple, tuple]:
+def base_pose_for_stand(robot: int, link_index: dict[str, int], local_inertial: Pose,
+                        xy_offset: tuple[float, float], yaw: float, client: int) -> Pose:
     """Base inertial pose that puts the current joint posture's soles flat on z = 0, their midpoint
     at xy_offset and the sole heading at yaw. Joint angles must already be set."""
     # Sole poses in the torso link frame: place the torso at the identity first.
