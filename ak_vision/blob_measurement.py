@@ -17,9 +17,9 @@ import numpy as np
 from .colour_segmentation import ColourSpec, colour_score
 
 RING_MARGIN = 3             # px around the seed bounding box used for the support and the noise ring
-# px, 1-sigma centroid error per axis of a hard-edged (not anti-aliased) disc of ~7 px radius,
-# measured on 150 synthetic renders (docs/vision.md).
-QUANTISATION_STD = 0.045
+# px, 1-sigma centroid error per axis of a hard-edged disc of ~7 px radius: RMS 0.065-0.070 px
+# measured on 120 discs in PyBullet TinyRenderer images (0.04 px on hard-edged numpy renders).
+QUANTISATION_STD = 0.07
 MIN_RING_PIXELS = 12
 
 

@@ -5,7 +5,7 @@ is the distance of the hidden part's centroid from the disc centre; d = r is the
 cut at the rim), so f / (1 - f) * r is used as a 1-sigma bound, isotropic because the direction of
 the cut is unknown. Two references for the missing area, each with a dead band for the scatter of
 unhidden discs (renderer edge rules, noise):
-- the expected disc area at marker_height (absolute: unhidden ratios 0.95-1.10 were measured);
+- the expected disc area at marker_height (absolute: unhidden ratios 0.95-1.12 were measured);
 - the other disc, scaled by the expected areas (relative: both discs share the camera and renderer).
 """
 from __future__ import annotations

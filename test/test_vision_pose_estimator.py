@@ -191,3 +191,15 @@ def test_bad_parameters_are_rejected():
         MarkerGeometry(hat_pitch=1.0)
     with pytest.raises(ValueError, match="separation"):
         MarkerGeometry(separation=0.03)
+
+
+def test_camera_turned_a_quarter_turn_covers_the_whole_walking_area():
+    # Suggested lab set-up: long image side along world x (yaw +pi/2: image right = world +x).
+    pose = CameraPose(0.25, 0.0, 4.0, 0.0, math.pi / 2, math.pi / 2)
+    np.testing.assert_allclose(pose.r_world_optical[:, 0], [1, 0, 0], atol=1e-12)
+    est = MarkerPoseEstimator(lab_camera_intrinsics(), pose, GEOMETRY)
+    for hat in (_hat(-0.5, -0.5, 0.4), _hat(1.0, 0.5, -2.8), _hat(1.0, -0.5, math.pi / 2)):
+        res = est.estimate(render_hat(est.camera, hat, GEOMETRY))
+        assert isinstance(res, Estimate), res
+        err = _error(res, hat)
+        assert math.hypot(err[0], err[1]) < 1e-3 and math.degrees(abs(err[2])) < 0.2
