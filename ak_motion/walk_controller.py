@@ -121,16 +121,22 @@ class WalkController:
         if self._state in (ACCEPTED, WALKING):
             self._finish(ABORTED, "aborted by request")
 
-    def reset(self) -> None:
-        """Back to idle (e.g. after the robot was put back on its feet); holds whatever it reads next."""
+    def reset(self, hold: np.ndarray | None = None) -> None:
+        """Back to idle (e.g. after the robot was put back on its feet).
+
+        hold: the posture to hold from now on (e.g. StandInit after a simulator reset, so no tick
+        commands the pre-reset posture); None holds whatever the next reading shows."""
         self._state = IDLE
         self._engine = None
-        self._hold = None
+        self._hold = None if hold is None else JointTargets(np.array(hold, dtype=float),
+                                                            np.full(NUM_JOINTS, IDLE_STIFFNESS))
         self._primitive = self._target = None
         self._elapsed = 0.0
         self._message = ""
         self.fall_detector.reset()
         self.safety.previous = None
+        if hold is not None:
+            self.safety.reset(self._hold.positions)
 
     # ---- the tick --------------------------------------------------------------------------------
     def tick(self, reading: SensorReading) -> JointTargets:
