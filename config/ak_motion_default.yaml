@@ -8,8 +8,8 @@ ak_motion:
     MaxTurnAngle: 0.3
     zmpOffsetX: 0.01
     zmpOffsetY: 0.018
-    pLHipRollBacklashCompensator: 1.5
-    pRHipRollBacklashCompensator: -1.5
+    pLHipRollBacklashCompensator: 2.5
+    pRHipRollBacklashCompensator: -2.5
     pHipHeight: 0.225
     pTorsoYOrientation: 5.0
     pShoulderMedian: 1.6
