@@ -4,7 +4,8 @@ The red centroid is back-projected onto its plane z = h_red and the blue one ont
 (MarkerGeometry.disc_heights: marker_height -+ the tilt drop; equal for a level hat). Position =
 midpoint of the two points (the hat centre's floor projection), yaw = atan2 of (red - blue).
 The covariance propagates the per-disc pixel covariances (noise, digitisation, occlusion inflation),
-marker_height_std and hat_pitch_std through this map by a numeric Jacobian (smooth, nearly linear).
+marker_height_std and hat_pitch_std through this map by its analytic Jacobian (first order; the map
+is smooth and nearly linear at these error sizes).
 
 Height is not refined from the apparent separation: with this camera 1 cm of height changes the
 separation by only 0.12 px, and on real TinyRenderer images (hard edges, tilted hat) the height so
@@ -23,8 +24,6 @@ from .markers import MarkerGeometry
 
 SEPARATION_MISMATCH = "separation_mismatch"
 RAY_MISSES_PLANE = "ray_misses_plane"
-# Numeric-Jacobian steps for (u_r, v_r, u_b, v_b) px, marker_height m, hat_pitch rad.
-_STEPS = np.array([1e-3, 1e-3, 1e-3, 1e-3, 1e-4, 1e-4])
 
 
 @dataclass(frozen=True)
@@ -119,15 +118,27 @@ class MarkerPoseEstimator:
                         red_px.copy(), blue_px.copy(), separation, self._height_from_separation(red_px, blue_px))
 
     def _jacobian(self, z: np.ndarray) -> np.ndarray:
-        cols = []
-        for i, step in enumerate(_STEPS):
-            zp, zm = z.copy(), z.copy()
-            zp[i] += step
-            zm[i] -= step
-            diff = self._pose_of(zp) - self._pose_of(zm)
-            diff[2] = math.remainder(diff[2], 2.0 * math.pi)
-            cols.append(diff / (2.0 * step))
-        return np.column_stack(cols)
+        """d(x, y, yaw)/d(u_r, v_r, u_b, v_b, marker_height, hat_pitch), analytic (3x6)."""
+        g = self.geometry
+        h_red, h_blue = g.disc_heights(z[4], z[5])
+        dh_dpitch = 0.5 * g.separation * math.cos(z[5])      # red goes down, blue up, as the hat pitches
+        j_red = self.camera.back_project_jacobian(z[0:2], h_red)     # 2x3: d(x, y)/d(u, v, plane_z)
+        j_blue = self.camera.back_project_jacobian(z[2:4], h_blue)
+        red, blue = self._points(z)
+        delta = red[:2] - blue[:2]
+        grad_yaw = np.array([-delta[1], delta[0]]) / float(delta @ delta)
+        # Columns of d(P_red, P_blue)/dz, stacked as 4 rows (x_r, y_r, x_b, y_b).
+        dp = np.zeros((4, 6))
+        dp[0:2, 0:2] = j_red[:, :2]
+        dp[2:4, 2:4] = j_blue[:, :2]
+        dp[0:2, 4] = j_red[:, 2]
+        dp[2:4, 4] = j_blue[:, 2]
+        dp[0:2, 5] = -dh_dpitch * j_red[:, 2]
+        dp[2:4, 5] = dh_dpitch * j_blue[:, 2]
+        pose_of_points = np.zeros((3, 4))
+        pose_of_points[0:2, 0:2] = pose_of_points[0:2, 2:4] = 0.5 * np.eye(2)
+        pose_of_points[2, 0:2], pose_of_points[2, 2:4] = grad_yaw, -grad_yaw
+        return pose_of_points @ dp
 
     def _height_from_separation(self, red_px: np.ndarray, blue_px: np.ndarray) -> float:
         # Back-projection scales about the camera centre: |P_r - P_b| = (C_z - h) |q_r - q_b|, q = ray xy / ray z.

@@ -203,3 +203,32 @@ def test_camera_turned_a_quarter_turn_covers_the_whole_walking_area():
         assert isinstance(res, Estimate), res
         err = _error(res, hat)
         assert math.hypot(err[0], err[1]) < 1e-3 and math.degrees(abs(err[2])) < 0.2
+
+
+def test_covariance_is_the_first_order_propagation_of_the_inputs():
+    # Finite differences through the public API: pixels via pose_from_pixels, height/tilt via geometry.
+    red_px, blue_px = np.array([210.0, 120.0]), np.array([240.0, 150.0])
+    red_cov, blue_cov = np.array([[0.02, 0.005], [0.005, 0.03]]), np.diag([0.01, 0.04])
+
+    def pose(r, b, height=GEOMETRY.marker_height, pitch=GEOMETRY.hat_pitch):
+        geometry = MarkerGeometry(marker_height=height, hat_pitch=pitch)
+        est = MarkerPoseEstimator(lab_camera_intrinsics(), CameraPose(), geometry)
+        return est.pose_from_pixels(r, b, red_cov, blue_cov).pose
+
+    cols = []
+    for k in range(4):
+        step = np.zeros(4)
+        step[k] = 1e-3
+        r_p, b_p = red_px + step[:2], blue_px + step[2:]
+        r_m, b_m = red_px - step[:2], blue_px - step[2:]
+        cols.append((pose(r_p, b_p) - pose(r_m, b_m)) / 2e-3)
+    h, p = GEOMETRY.marker_height, GEOMETRY.hat_pitch
+    cols.append((pose(red_px, blue_px, height=h + 1e-4) - pose(red_px, blue_px, height=h - 1e-4)) / 2e-4)
+    cols.append((pose(red_px, blue_px, pitch=p + 1e-4) - pose(red_px, blue_px, pitch=p - 1e-4)) / 2e-4)
+    jac = np.column_stack(cols)
+    cov_in = np.zeros((6, 6))
+    cov_in[0:2, 0:2], cov_in[2:4, 2:4] = red_cov, blue_cov
+    cov_in[4, 4], cov_in[5, 5] = GEOMETRY.marker_height_std ** 2, GEOMETRY.hat_pitch_std ** 2
+    est = MarkerPoseEstimator(lab_camera_intrinsics(), CameraPose(), GEOMETRY)
+    got = est.pose_from_pixels(red_px, blue_px, red_cov, blue_cov).covariance
+    np.testing.assert_allclose(got, jac @ cov_in @ jac.T, rtol=1e-5, atol=1e-14)
