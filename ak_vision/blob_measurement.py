@@ -34,7 +34,8 @@ class BlobMeasurement:
     touches_border: bool
 
 
-def _dilate3(mask: np.ndarray) -> np.ndarray:
+def dilate3(mask: np.ndarray) -> np.ndarray:
+    """Binary dilation by a 3x3 square (numpy shifts: faster than scipy.ndimage for small masks)."""
     out = mask.copy()
     out[1:, :] |= mask[:-1, :]
     out[:-1, :] |= mask[1:, :]
@@ -52,7 +53,7 @@ def measure_blob(patch: np.ndarray, seed: np.ndarray, origin: tuple[int, int], i
     The patch must extend at least RING_MARGIN px beyond the seed where the image allows.
     """
     score = colour_score(patch, spec).astype(float)
-    support = _dilate3(_dilate3(seed))  # includes the anti-aliased rim pixels below the seed threshold
+    support = dilate3(dilate3(seed))  # includes the anti-aliased rim pixels below the seed threshold
     full_score = float(np.median(score[seed]))
     raw = score / full_score
     w = np.clip(raw, 0.0, 1.0) * support

@@ -1,21 +1,23 @@
 """Find the red and blue hat discs in an RGB image and judge each one: ok, missing, partly hidden,
 not a disc, or ambiguous.
 
-Pipeline per colour: seed mask (colour_segmentation) -> 8-connected components (OpenCV, the fastest
-labelling available here) -> sub-pixel measurement (blob_measurement) -> sanity checks against the
-disc the camera should see at marker_height at that pixel: soft area / expected area, and the
-shape of the second moments mapped back to the marker plane (a full disc is isotropic there).
-Exactly one plausible blob per colour is required; nothing is guessed.
+Pipeline per colour: seed mask on every 2nd pixel (colour_segmentation), dilated and labelled into
+8-connected regions (scipy.ndimage; OpenCV was no faster here) -> in each region, full-resolution
+seeds and components -> sub-pixel measurement (blob_measurement) -> sanity checks against the disc
+the camera should see at marker_height at that pixel: soft area / expected area, and the shape of
+the second moments mapped back to the marker plane (a full disc is isotropic there). Exactly one
+plausible blob per colour is required; nothing is guessed. When both discs pass, their areas are
+compared with each other as a second occlusion check (occlusion module).
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
 
-import cv2
 import numpy as np
+from scipy.ndimage import find_objects, label
 
-from .blob_measurement import RING_MARGIN, BlobMeasurement, measure_blob
+from .blob_measurement import RING_MARGIN, BlobMeasurement, dilate3, measure_blob
 from .camera_model import PinholeCamera
 from .colour_segmentation import BLUE, RED, ColourSpec, seed_mask
 from .markers import MarkerGeometry
@@ -26,6 +28,7 @@ MISSING = "missing"
 PARTLY_HIDDEN = "partly_hidden"
 NOT_A_DISC = "not_a_disc"
 AMBIGUOUS = "ambiguous"
+EIGHT_CONNECTED = np.ones((3, 3), bool)
 
 
 @dataclass(frozen=True)
@@ -127,25 +130,22 @@ class MarkerDetector:
 
     def _detect_colour(self, rgb: np.ndarray, spec: ColourSpec) -> ColourDetection:
         step = self._stride
-        coarse = seed_mask(rgb[::step, ::step], spec).view(np.uint8)
         # Dilation joins coarse pieces of one disc, so each disc is measured once, whole.
-        coarse = cv2.dilate(coarse, np.ones((3, 3), np.uint8))
-        n, _, stats, _ = cv2.connectedComponentsWithStats(coarse, connectivity=8)
+        coarse = dilate3(seed_mask(rgb[::step, ::step], spec))
+        labels, _ = label(coarse, structure=EIGHT_CONNECTED)
         height, width = rgb.shape[:2]
         pad = step + RING_MARGIN
         blobs: list[DiscBlob] = []
-        for k in range(1, n):
-            x, y, w, h = (int(stats[k, i]) for i in (cv2.CC_STAT_LEFT, cv2.CC_STAT_TOP,
-                                                      cv2.CC_STAT_WIDTH, cv2.CC_STAT_HEIGHT))
-            u0, v0 = max(x * step - pad, 0), max(y * step - pad, 0)
-            u1, v1 = min((x + w) * step + pad, width), min((y + h) * step + pad, height)
+        for rows, cols in find_objects(labels):
+            u0, v0 = max(cols.start * step - pad, 0), max(rows.start * step - pad, 0)
+            u1, v1 = min(cols.stop * step + pad, width), min(rows.stop * step + pad, height)
             patch = rgb[v0:v1, u0:u1]
-            fine = seed_mask(patch, spec).view(np.uint8)
-            m, labels, fstats, _ = cv2.connectedComponentsWithStats(fine, connectivity=8)
-            for j in range(1, m):
-                if fstats[j, cv2.CC_STAT_AREA] < self._min_pixels:
+            fine, n = label(seed_mask(patch, spec), structure=EIGHT_CONNECTED)
+            sizes = np.bincount(fine.ravel(), minlength=n + 1)
+            for j in range(1, n + 1):
+                if sizes[j] < self._min_pixels:
                     continue
-                meas = measure_blob(patch, labels == j, (u0, v0), (height, width), spec)
+                meas = measure_blob(patch, fine == j, (u0, v0), (height, width), spec)
                 if any(np.linalg.norm(b.centroid - meas.centroid) < 0.5 for b in blobs):
                     continue  # the same blob seen from an overlapping region
                 blob = self._judge(spec.name, meas)

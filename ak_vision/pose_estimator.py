@@ -9,7 +9,7 @@ is smooth and nearly linear at these error sizes).
 
 Height is not refined from the apparent separation: with this camera 1 cm of height changes the
 separation by only 0.12 px, and on real TinyRenderer images (hard edges, tilted hat) the height so
-obtained was 1-9 cm off (docs/vision.md). `height_from_separation` is still reported as a diagnostic.
+obtained was 2-9 cm off (docs/vision.md). `height_from_separation` is still reported as a diagnostic.
 """
 from __future__ import annotations
 
@@ -48,8 +48,10 @@ class Estimate:
 
 @dataclass(frozen=True)
 class NotVisible:
-    reason: str                    # "<colour>_<status>" (e.g. "red_missing", "blue_ambiguous"),
-    detail: str                    # "separation_mismatch" or "ray_misses_plane"
+    """No pose. reason: "<colour>_<status>" with status missing, partly_hidden, not_a_disc or ambiguous
+    (e.g. "red_missing", "blue_ambiguous"), or "separation_mismatch", or "ray_misses_plane"."""
+    reason: str
+    detail: str                    # human-readable, with the measured numbers
     detection: MarkerDetection | None = None
 
 

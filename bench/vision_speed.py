@@ -2,7 +2,7 @@
 
 Images: synthetic hat renders (clean and with 8/255 noise) at random poses, and, if the world core is
 importable, the world's own TinyRenderer images of the robot. Rendering is not timed.
-Run: OMP_NUM_THREADS=1 python bench/vision_speed.py [--repeats N] [--cv-threads K]
+Run: OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 python bench/vision_speed.py [--repeats N]
 """
 from __future__ import annotations
 
@@ -12,7 +12,6 @@ import sys
 import time
 from pathlib import Path
 
-import cv2
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
@@ -61,15 +60,13 @@ def _time(estimator: MarkerPoseEstimator, images: list, repeats: int) -> np.ndar
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5, help="passes over each image set")
-    parser.add_argument("--cv-threads", type=int, default=1, help="cv2.setNumThreads (shared 2-core machine: 1)")
     args = parser.parse_args()
-    cv2.setNumThreads(args.cv_threads)
     rng = np.random.default_rng(0)
     estimator = MarkerPoseEstimator(lab_camera_intrinsics(), CameraPose(), MarkerGeometry())
     sets = {"synthetic clean": _synthetic_images(estimator, 20, 0.0, rng),
             "synthetic noise 8/255": _synthetic_images(estimator, 20, 8 / 255, rng),
             "world TinyRenderer": _world_images(20, rng)}
-    print(f"estimate() per 640x480 image, cv2 threads {args.cv_threads}, {args.repeats} passes")
+    print(f"estimate() per 640x480 image, single thread, {args.repeats} passes")
     print(f"{'images':24s} {'n':>5s} {'median ms':>10s} {'p95 ms':>8s} {'max ms':>8s} {'median / 20 ms':>15s}")
     for name, images in sets.items():
         if not images:
