@@ -17,6 +17,9 @@ from dataclasses import dataclass
 # hat frame z 0.56356 m, pitched 0.100 rad with the torso; disc top faces 0.004 m above the hat frame).
 DEFAULT_MARKER_HEIGHT = 0.5675
 DEFAULT_HAT_PITCH = 0.10
+# Hat centre (disc midpoint) ahead of the feet midpoint in StandInit [m], same measurement:
+# disc centres at x 0.0939 / -0.0255 with the feet midpoint at the origin (TravelTracker hat_offset).
+SIM_HAT_FORWARD_OFFSET = 0.0342
 
 
 @dataclass(frozen=True)

@@ -3,6 +3,11 @@
 Heading change accumulates across +-pi by unwrapping each new yaw against the previous one, so
 successive updates must differ by less than pi in heading (at 50 Hz, or even 2 Hz, a NAO turn is
 far below that). update() ignores NotVisible results, so the last seen pose is kept.
+
+The estimator measures the hat centre, which sits `hat_offset` (x forward, y left, m) from the point
+whose travel is wanted (e.g. the feet midpoint, the `world` origin convention). With the offset
+given, every pose is moved to that point first, so turning in place about it gives distance 0
+instead of the hat's arc (2 |offset| sin(turn / 2): 4.8 cm for 90 deg with the sim's 0.034 m).
 """
 from __future__ import annotations
 
@@ -25,17 +30,24 @@ class Travel:
 
 def _pose3(pose) -> tuple[np.ndarray, np.ndarray | None]:
     """(x, y, yaw) and an optional 3x3 covariance from an Estimate-like object or a 3-sequence."""
+    cov = None
     if hasattr(pose, "x") and hasattr(pose, "yaw"):
         cov = getattr(pose, "covariance", None)
-        return np.array([pose.x, pose.y, pose.yaw], float), None if cov is None else np.asarray(cov, float)
-    p = np.asarray(pose, dtype=float).reshape(-1)
+        cov = None if cov is None else np.asarray(cov, float).reshape(3, 3)
+        p = np.array([pose.x, pose.y, pose.yaw], float)
+    else:
+        p = np.asarray(pose, dtype=float).reshape(-1)
     if p.size != 3 or not np.all(np.isfinite(p)):
         raise ValueError(f"pose must be (x, y, yaw) finite values or an Estimate, got {pose!r}")
-    return p, None
+    return p, cov
 
 
 class TravelTracker:
-    def __init__(self) -> None:
+    def __init__(self, hat_offset: tuple[float, float] = (0.0, 0.0)) -> None:
+        offset = np.asarray(hat_offset, dtype=float).reshape(-1)
+        if offset.size != 2 or not np.all(np.isfinite(offset)):
+            raise ValueError(f"hat_offset must be (forward, left) finite metres, got {hat_offset!r}")
+        self.hat_offset = offset
         self._ref: np.ndarray | None = None
         self._ref_cov: np.ndarray | None = None
         self._last: np.ndarray | None = None
@@ -46,9 +58,20 @@ class TravelTracker:
     def has_reference(self) -> bool:
         return self._ref is not None
 
+    def _reference_point(self, pose) -> tuple[np.ndarray, np.ndarray | None]:
+        """Pose of the tracked point (hat pose minus the rotated hat_offset), covariance propagated."""
+        p, cov = _pose3(pose)
+        ox, oy = self.hat_offset
+        c, s = math.cos(p[2]), math.sin(p[2])
+        q = np.array([p[0] - (ox * c - oy * s), p[1] - (ox * s + oy * c), p[2]])
+        if cov is None:
+            return q, None
+        jac = np.array([[1.0, 0.0, ox * s + oy * c], [0.0, 1.0, -ox * c + oy * s], [0.0, 0.0, 1.0]])
+        return q, jac @ cov @ jac.T
+
     def set_reference(self, pose) -> None:
         """Start measuring from this pose (an Estimate or (x, y, yaw))."""
-        p, cov = _pose3(pose)
+        p, cov = self._reference_point(pose)
         self._ref, self._ref_cov = p, cov
         self._last, self._last_cov = p, cov
         self._unwrapped_yaw = float(p[2])
@@ -59,7 +82,7 @@ class TravelTracker:
             raise RuntimeError("TravelTracker.update() before set_reference()")
         if isinstance(pose, NotVisible):
             return False
-        p, cov = _pose3(pose)
+        p, cov = self._reference_point(pose)
         self._unwrapped_yaw += math.remainder(p[2] - self._last[2], 2.0 * math.pi)
         self._last, self._last_cov = p, cov
         return True

@@ -16,8 +16,9 @@ from nao_sim_node.variation import TryVariation  # noqa: E402
 from scipy.spatial.transform import Rotation  # noqa: E402
 
 from ak_vision.camera_model import CameraIntrinsics, CameraPose  # noqa: E402
-from ak_vision.markers import MarkerGeometry  # noqa: E402
+from ak_vision.markers import SIM_HAT_FORWARD_OFFSET, MarkerGeometry  # noqa: E402
 from ak_vision.pose_estimator import Estimate, MarkerPoseEstimator  # noqa: E402
+from ak_vision.travel_tracker import TravelTracker  # noqa: E402
 
 DISC_TOP = 0.004
 HAT_IN_TORSO = np.array([0.0, 0.0, 0.1265 + 0.118 + DISC_TOP])
@@ -87,3 +88,34 @@ def test_estimate_after_the_robot_settles(world, estimator):
     assert isinstance(est, Estimate), est
     assert math.hypot(est.x - hat_mid[0], est.y - hat_mid[1]) < 2e-3
     assert math.degrees(abs(math.remainder(est.yaw - hat_yaw, 2 * math.pi))) < 0.3
+
+
+def _placed_estimate(world, estimator, dx, dy, yaw):
+    world.reset(variation=TryVariation(start_xy_jitter_m=(dx, dy), start_yaw_jitter_rad=yaw))
+    est = estimator.estimate(world.render_camera())
+    assert isinstance(est, Estimate), est
+    return est
+
+
+def test_hat_offset_constant_matches_the_robot(world, estimator):
+    est = _placed_estimate(world, estimator, 0.0, 0.0, 0.0)
+    assert est.x == pytest.approx(SIM_HAT_FORWARD_OFFSET, abs=1e-3)
+    assert est.y == pytest.approx(0.0, abs=1e-3)
+
+
+@pytest.mark.parametrize("end, travel", [
+    ((0.75, 0.0, 0.0), (0.75, 0.75, 0.0, 0.0)),                  # walk forward 0.75 m
+    ((-0.3, 0.0, 0.0), (0.3, -0.3, 0.0, 0.0)),                   # walk backward 0.3 m
+    ((0.0, 0.3, 0.0), (0.3, 0.0, 0.3, 0.0)),                     # walk left 0.3 m
+    ((0.0, 0.0, math.pi / 2), (0.0, 0.0, 0.0, math.pi / 2)),     # turn left 90 deg in place
+])
+def test_travel_between_two_placements(world, estimator, end, travel):
+    # The feet midpoint is placed exactly (start offset of reset), so the travel is known exactly.
+    tracker = TravelTracker(hat_offset=(SIM_HAT_FORWARD_OFFSET, 0.0))
+    tracker.set_reference(_placed_estimate(world, estimator, 0.0, 0.0, 0.0))
+    tracker.update(_placed_estimate(world, estimator, *end))
+    t = tracker.travel()
+    distance, forward, left, turn = travel
+    assert t.distance == pytest.approx(distance, abs=2e-3)
+    assert t.forward == pytest.approx(forward, abs=2e-3) and t.left == pytest.approx(left, abs=2e-3)
+    assert math.degrees(abs(t.heading_change - turn)) < 0.3

@@ -88,6 +88,31 @@ def test_new_reference_restarts_the_count():
     assert t.distance == 0.0 and t.heading_change == 0.0
 
 
+def test_hat_offset_makes_a_turn_in_place_stay_in_place():
+    offset = 0.0342
+    hat = [(offset * math.cos(y), offset * math.sin(y), y) for y in np.linspace(0.0, math.pi / 2, 5)]
+    plain = _tracked(hat)
+    assert plain.distance == pytest.approx(2 * offset * math.sin(math.pi / 4))   # the hat's chord
+    tracker = TravelTracker(hat_offset=(offset, 0.0))
+    tracker.set_reference(hat[0])
+    for p in hat[1:]:
+        tracker.update(p)
+    t = tracker.travel()
+    assert t.distance == pytest.approx(0.0, abs=1e-12)
+    assert t.heading_change == pytest.approx(math.pi / 2)
+
+
+def test_hat_offset_adds_the_heading_uncertainty_to_the_distance():
+    cov = np.diag([0.0, 0.0, 0.01 ** 2])       # heading only
+    ref = Estimate(0.0, 0.0, 0.0, cov, np.zeros(2), np.zeros(2), 0.12, 0.57)
+    end = Estimate(0.0, 0.5, 0.0, cov, np.zeros(2), np.zeros(2), 0.12, 0.57)
+    tracker = TravelTracker(hat_offset=(0.1, 0.0))
+    tracker.set_reference(ref)
+    tracker.update(end)
+    # A heading error d moves the tracked point sideways (here along y) by 0.1 d, in each pose.
+    assert tracker.travel().distance_std == pytest.approx(math.sqrt(2) * 0.1 * 0.01)
+
+
 def test_misuse_raises():
     tracker = TravelTracker()
     assert not tracker.has_reference
@@ -99,3 +124,5 @@ def test_misuse_raises():
         tracker.set_reference((0.0, 0.0))
     with pytest.raises(ValueError, match="pose must be"):
         tracker.set_reference((0.0, float("nan"), 0.0))
+    with pytest.raises(ValueError, match="hat_offset"):
+        TravelTracker(hat_offset=(0.1,))
