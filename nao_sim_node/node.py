@@ -8,6 +8,7 @@ never freezes the simulation. In realtime mode ticks follow the wall clock.
 """
 from __future__ import annotations
 
+import math
 import sys
 import time
 from dataclasses import dataclass
@@ -27,6 +28,7 @@ from std_srvs.srv import Trigger
 
 from .commands import CommandRejected, CommandValidator, JointCommand
 from .floors import floor_names
+from .lab_camera import CameraModel
 from .joints import JOINT_NAMES, STAND_INIT_POSITIONS, JointLimits
 from .lockstep_io import PolledSubscription, stamp_to_ns, wait_until
 from .ros_messages import StateMessages, camera_messages
@@ -100,8 +102,11 @@ class NaoSimNode(Node):
 
     def _make_world(self, p: dict) -> NaoWorld:
         self._world_floor = (p["floor"], _friction(p["friction"]))
+        camera = CameraModel.looking_down(
+            position=(p["camera_x"], p["camera_y"], p["camera_z"]), hfov_deg=math.degrees(p["camera_hfov"]),
+            width=p["camera_width"], height=p["camera_height"])
         return NaoWorld(floor=p["floor"], friction=_friction(p["friction"]), seed=p["seed"],
-                        physics_rate=p["physics_rate"], control_rate=p["control_rate"])
+                        physics_rate=p["physics_rate"], control_rate=p["control_rate"], camera=camera)
 
     # ---------------------------------------------------------------- parameters
     def _declare_parameters(self) -> None:
@@ -135,6 +140,14 @@ class NaoSimNode(Node):
         self.declare_parameter("camera_rate", 5.0, desc(
             "lab camera images per second of sim time [Hz]; 0 disables; rendered only while subscribed",
             fr=(0.0, 60.0)))
+        self.declare_parameter("camera_width", 640, desc("lab camera image width [px]", True, ir=(16, 4096)))
+        self.declare_parameter("camera_height", 480, desc("lab camera image height [px]", True, ir=(16, 4096)))
+        self.declare_parameter("camera_hfov", math.radians(30.0), desc(
+            "lab camera horizontal field of view [rad] (square pixels)", True, fr=(0.05, 3.0)))
+        for axis, value in zip("xyz", (0.25, 0.0, 4.0)):
+            self.declare_parameter(f"camera_{axis}", value, desc(
+                f"lab camera position {axis} in world [m]; it looks straight down, image top = world +x", True,
+                fr=(-50.0, 50.0)))
         self.declare_parameter("initial_stiffness", 1.0, desc(
             "stiffness of every joint after start and reset (the robot 'wakes up' in StandInit)", fr=(0.0, 1.0)))
         self.declare_parameter("report_period", 10.0, desc(
@@ -142,7 +155,8 @@ class NaoSimNode(Node):
 
     def _params(self) -> dict:
         names = ("floor", "friction", "seed", "try_seed", "physics_rate", "control_rate", "mode",
-                 "lockstep_timeout", "camera_rate", "initial_stiffness", "report_period")
+                 "lockstep_timeout", "camera_rate", "camera_width", "camera_height", "camera_hfov", "camera_x",
+                 "camera_y", "camera_z", "initial_stiffness", "report_period")
         return {n: self.get_parameter(n).value for n in names}
 
     def _on_set_parameters(self, params) -> SetParametersResult:

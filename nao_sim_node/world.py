@@ -120,6 +120,11 @@ class NaoWorld:
         c = self._client
         self.variation = variation or self._default_variation
         self._rng = np.random.default_rng(self.seed if seed is None else seed)
+        # Contact manifolds survive restoreState and warm-start the solver with the old impulses, so a
+        # reset after a walk would differ from a fresh one: lift the robot clear and let the broadphase
+        # drop every floor manifold first.
+        pb.resetBasePositionAndOrientation(self._robot, [0.0, 0.0, 50.0], [0.0, 0.0, 0.0, 1.0], physicsClientId=c)
+        pb.performCollisionDetection(physicsClientId=c)
         pb.restoreState(self._initial_state, physicsClientId=c)
         self._apply_floor(self.material.lateral_friction * self.variation.friction_scale)
         for jid, q in zip(self._joint_ids, STAND_INIT_POSITIONS):

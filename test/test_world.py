@@ -100,6 +100,20 @@ def test_same_seed_and_commands_are_bit_identical():
     assert not np.array_equal(first, other)
 
 
+def test_reset_after_another_history_equals_a_fresh_world():
+    """Stale contact impulses must not survive a reset (they warm-start the solver); without start
+    jitter the new contacts sit exactly where the old ones were, which is where they would leak in."""
+    variation = TryVariation()
+    with NaoWorld(floor="carpet") as used, NaoWorld(floor="carpet") as fresh:
+        q = STAND_INIT_POSITIONS.copy()
+        q[JOINT_INDEX["LHipRoll"]] += 0.1
+        used.apply_external_force((0.0, 8.0, 0.0), link="torso", ticks=5)
+        for _ in range(30):
+            used.set_command(q, np.ones(NUM_JOINTS))
+            used.step()
+        assert np.array_equal(run_commands(used, 5, variation), run_commands(fresh, 5, variation))
+
+
 def test_stiffness_zero_makes_a_joint_limp(world):
     head, elbow = JOINT_INDEX["HeadPitch"], JOINT_INDEX["LElbowRoll"]
     limp = np.ones(NUM_JOINTS)
