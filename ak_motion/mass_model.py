@@ -13,7 +13,7 @@ import numpy as np
 
 from nao_sim_node.joints import JOINT_INDEX
 from nao_sim_node.urdf_model import load_urdf_model
-from ak_motion.leg_ik import rot_axis
+from ak_motion.leg_ik import rot_axis, rot_x, rot_y, rot_z
 
 ROOT_LINK = "torso"
 
@@ -24,6 +24,16 @@ def _rpy_matrix(rpy) -> np.ndarray:
     return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
                      [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
                      [-sp, cp * sr, cp * cr]])
+
+
+def _rotation_function(axis: np.ndarray):
+    """angle -> rotation matrix about axis; the principal axes take the cheaper closed forms."""
+    axis = axis / np.linalg.norm(axis)
+    for unit, rot in ((0, rot_x), (1, rot_y), (2, rot_z)):
+        if abs(axis[unit]) == 1.0:
+            sign = float(axis[unit])
+            return lambda a, rot=rot, sign=sign: rot(sign * a)
+    return lambda a: rot_axis(axis, a)
 
 
 class MassModel:
@@ -45,8 +55,9 @@ class MassModel:
             for joint in children.get(link, []):
                 child = model.links[joint.child]
                 index = JOINT_INDEX.get(joint.name, -1) if joint.type != "fixed" else -1
-                self._rows.append((slot, np.array(joint.origin_xyz), _rpy_matrix(joint.origin_rpy),
-                                   np.array(joint.axis) / np.linalg.norm(joint.axis), index,
+                origin_rot = None if not any(joint.origin_rpy) else _rpy_matrix(joint.origin_rpy)
+                self._rows.append((slot, np.array(joint.origin_xyz), origin_rot,
+                                   _rotation_function(np.array(joint.axis, dtype=float)), index,
                                    child.mass, np.array(child.com)))
                 stack.append((joint.child, len(self._rows) - 1))
 
@@ -60,9 +71,9 @@ class MassModel:
                 p_parent, r_parent = np.zeros(3), eye
             else:
                 p_parent, r_parent = frames[slot]
-            r = r_parent @ origin_rot
+            r = r_parent if origin_rot is None else r_parent @ origin_rot
             if index >= 0:
-                r = r @ rot_axis(axis, float(q[index]))
+                r = r @ axis(float(q[index]))
             p = p_parent + r_parent @ origin
             frames.append((p, r))
             weighted = weighted + mass * (p + r @ com)

@@ -85,26 +85,45 @@ class PreviewController:
     """Tracks a previewed ZMP reference on one axis; state is the CoM [position, velocity, acceleration]."""
 
     def __init__(self, gains: PreviewGains, com: float, com_velocity: float = 0.0) -> None:
-        self.gains = gains
-        self.state = np.array([com, com_velocity, 0.0])
+        self._c, self._v, self._a = float(com), float(com_velocity), 0.0
         self.error_sum = 0.0
+        self.gains = gains
+
+    @property
+    def gains(self) -> PreviewGains:
+        return self._gains
+
+    @gains.setter
+    def gains(self, gains: PreviewGains) -> None:
+        # Plain floats: step() runs twice a tick and numpy's per-call overhead would dominate.
+        self._gains = gains
+        self._scalars = (gains.dt, float(gains.C[2]), gains.G_i, *(float(x) for x in gains.G_x))
+
+    @property
+    def state(self) -> np.ndarray:
+        """CoM [position, velocity, acceleration]."""
+        return np.array([self._c, self._v, self._a])
 
     @property
     def com(self) -> float:
-        return float(self.state[0])
+        return self._c
 
     @property
     def zmp(self) -> float:
         """ZMP of the model at the current state."""
-        return float(self.gains.C @ self.state)
+        return self._c + self._scalars[1] * self._a
 
     def step(self, zmp_now: float, zmp_future: np.ndarray) -> float:
         """Advance one period. zmp_now = p_ref[k]; zmp_future = p_ref[k+1 .. k+N]. Returns the new CoM."""
-        g = self.gains
+        g = self._gains
         if len(zmp_future) != g.horizon:
             raise ValueError(f"zmp_future must hold {g.horizon} samples (preview {PREVIEW_TIME} s), "
                              f"got {len(zmp_future)}")
-        self.error_sum += float(g.C @ self.state) - zmp_now
-        u = -g.G_i * self.error_sum - float(g.G_x @ self.state) - float(g.G_d @ zmp_future)
-        self.state = g.A @ self.state + g.B * u
-        return float(self.state[0])
+        dt, cz, gi, gx0, gx1, gx2 = self._scalars
+        c, v, a = self._c, self._v, self._a
+        self.error_sum += c + cz * a - zmp_now
+        u = -gi * self.error_sum - (gx0 * c + gx1 * v + gx2 * a) - float(g.G_d @ zmp_future)
+        self._c = c + dt * v + 0.5 * dt * dt * a + dt * dt * dt / 6.0 * u
+        self._v = v + dt * a + 0.5 * dt * dt * u
+        self._a = a + dt * u
+        return self._c

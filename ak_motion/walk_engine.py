@@ -69,11 +69,8 @@ class WalkEngine:
         walk_arms = arm_positions(p.arms, 0.0)
         self._stand_arms = np.array(stand_arms)
         # Hip centre over the ZMP reference once the CoM offset of the walking posture is known.
-        offset = self._stand.com_offset
-        for _ in range(2):
-            offset = com_offset(p.hip_height, p.torso_pitch, walk_arms, -offset[0])
-        self._walk_offset = offset
-        self.z_c = p.hip_height + float(offset[1])
+        self._walk_offset = self._walking_com_offset(walk_arms)
+        self.z_c = p.hip_height + float(self._walk_offset[1])
         start = np.asarray(STAND_INIT_POSITIONS if start_positions is None else start_positions, dtype=float)
         if start.shape != (NUM_JOINTS,) or not np.all(np.isfinite(start)):
             raise ValueError(f"start_positions must be {NUM_JOINTS} finite joint angles [rad]")
@@ -88,6 +85,21 @@ class WalkEngine:
         self._measured_heading: float | None = None
         self._next_correction_step = 1
         self.heading_correction = 0.0   # rad the remaining plan has been turned by, in total
+
+    def _walking_com_offset(self, walk_arms: tuple[float, ...]) -> np.ndarray:
+        """CoM minus hip centre in the walking posture with the CoM over the feet's midpoint.
+        The legs' own mass makes it a fixed point (offset depends on where the hips are); it is
+        nearly linear, so two evaluations and Aitken's extrapolation solve it."""
+        p = self.params
+        o0 = self._stand.com_offset
+        o1 = com_offset(p.hip_height, p.torso_pitch, walk_arms, -float(o0[0]))
+        o2 = com_offset(p.hip_height, p.torso_pitch, walk_arms, -float(o1[0]))
+        d1, d2 = float(o1[0] - o0[0]), float(o2[0] - o1[0])
+        if abs(d1) < 1e-9 or abs(d1 - d2) < 1e-12:
+            return o2
+        slope = d2 / d1
+        x = float(o1[0]) + d2 / (1.0 - slope) if abs(slope) < 0.9 else float(o2[0])
+        return np.array([x, float(o2[1])])
 
     # ---- ZMP reference ---------------------------------------------------------------------------
     def _support_zmp(self, foot: FootPose, side: int) -> tuple[float, float]:
@@ -117,6 +129,16 @@ class WalkEngine:
         self._ref_t = np.array(times)
         self._ref_x = np.array([pt[0] for pt in points])
         self._ref_y = np.array([pt[1] for pt in points])
+        self._grid_dt = None
+
+    def _sample_reference(self, dt: float) -> None:
+        # The reference on this tick grid up to the end of the walk plus one preview horizon, so a
+        # tick only slices it.
+        n = int(max(0.0, self.plan.duration - self.time) / dt) + len(self._preview_offsets) + 2
+        ts = self.time + dt * np.arange(n)
+        self._grid_t0, self._grid_dt = self.time, dt
+        self._grid_x = np.interp(ts, self._ref_t, self._ref_x)
+        self._grid_y = np.interp(ts, self._ref_t, self._ref_y)
 
     # ---- stepping --------------------------------------------------------------------------------
     def _controllers(self, dt: float) -> None:
@@ -137,11 +159,13 @@ class WalkEngine:
         if dt != self._dt:
             self._controllers(dt)
         now = self.time
-        future = now + self._preview_offsets
-        cx = self._x_ctrl.step(float(np.interp(now, self._ref_t, self._ref_x)),
-                               np.interp(future, self._ref_t, self._ref_x))
-        cy = self._y_ctrl.step(float(np.interp(now, self._ref_t, self._ref_y)),
-                               np.interp(future, self._ref_t, self._ref_y))
+        horizon = len(self._preview_offsets)
+        j = int(round((now - self._grid_t0) / dt)) if self._grid_dt == dt else -1
+        if j < 0 or j + horizon + 1 > len(self._grid_x):
+            self._sample_reference(dt)
+            j = 0
+        cx = self._x_ctrl.step(float(self._grid_x[j]), self._grid_x[j + 1:j + 1 + horizon])
+        cy = self._y_ctrl.step(float(self._grid_y[j]), self._grid_y[j + 1:j + 1 + horizon])
         self.time = now + dt
         self._correct_heading()
         self.com = np.array((cx, cy))
