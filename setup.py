@@ -26,6 +26,8 @@ setup(
         "console_scripts": [
             "nao_sim_node = nao_sim_node.node:main",
             "hold_posture = nao_sim_node.hold_posture:main",
+            "ak_motion = ak_motion.node:main",
+            "nao_evo_report = nao_evo.report:main",
         ],
     },
 )
