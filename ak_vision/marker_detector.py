@@ -93,7 +93,7 @@ class MarkerDetector:
         self.checks = checks
         self.specs = (red, blue)
         # Conservative lower bound of the expected disc area anywhere in the image, to drop specks early.
-        smallest = self._expected_area_at(self._farthest_corner())[0]
+        smallest = self._smallest_expected_area()
         self._min_pixels = max(3, int(checks.speckle_area_ratio * smallest))
         # Search on every 2nd pixel when the smallest disc still spans >= 4 px radius there.
         self._stride = 2 if math.sqrt(smallest / math.pi) >= 4.0 else 1
@@ -157,12 +157,14 @@ class MarkerDetector:
         jac = self.camera.plane_to_image_jacobian(uv, self.geometry.marker_height)
         return self.geometry.disc_area * abs(float(np.linalg.det(jac))), jac
 
-    def _farthest_corner(self) -> np.ndarray:
+    def _smallest_expected_area(self) -> float:
+        """Expected disc area at the image corner farthest from the camera; 0 if a corner sees the horizon."""
         i = self.camera.intrinsics
         corners = np.array([[0, 0], [i.width - 1, 0], [0, i.height - 1], [i.width - 1, i.height - 1]], float)
-        dist = [np.linalg.norm(self.camera.back_project(c, self.geometry.marker_height) - self.camera.centre)
-                for c in corners]
-        return corners[int(np.argmax(dist))]
+        try:
+            return min(self._expected_area_at(c)[0] for c in corners)
+        except ValueError:   # the ray misses the marker plane: discs get arbitrarily small there
+            return 0.0
 
     def _judge(self, colour: str, m: BlobMeasurement) -> DiscBlob | None:
         expected, jac = self._expected_area_at(m.centroid)

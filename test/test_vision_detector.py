@@ -1,4 +1,5 @@
 """Disc detector on synthetic renders: centroids, shading/noise robustness and every failure status."""
+import math
 import time
 
 import numpy as np
@@ -144,3 +145,15 @@ def test_speed_is_well_under_ten_ms(detector):
         detector.detect(img)
         times.append(time.perf_counter() - t)
     assert np.median(times) < 0.010, f"median {np.median(times) * 1e3:.1f} ms"
+
+
+def test_oblique_camera_that_sees_the_horizon_still_works():
+    # Camera 1.5 m high looking 20 deg down towards +x: the top rows never reach the marker plane.
+    cam = PinholeCamera(lab_camera_intrinsics(), CameraPose(-1.0, 0.0, 1.5, 0.0, math.radians(20.0), 0.0))
+    detector = MarkerDetector(cam, GEOMETRY)
+    hat = HatPose(1.2, 0.1, 0.5, GEOMETRY.marker_height, pitch=GEOMETRY.hat_pitch)
+    det = detector.detect(render_hat(cam, hat, GEOMETRY))
+    assert det.ok
+    red, blue = hat.disc_centres(GEOMETRY)
+    # Perspective: the projected disc centre is not the blob centroid; well under a pixel here.
+    assert np.linalg.norm(det.red.blob.centroid - cam.project(red)) < 0.3
