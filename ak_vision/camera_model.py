@@ -207,11 +207,3 @@ class PinholeCamera:
     def plane_to_image_jacobian(self, uv: np.ndarray, plane_z: float) -> np.ndarray:
         """d(u, v)/d(x, y) for points of the plane z = plane_z near pixel uv (2x2, px/m)."""
         return np.linalg.inv(self.back_project_jacobian(uv, plane_z)[:, :2])
-
-    def in_image(self, uv: np.ndarray, margin: float = 0.0) -> np.ndarray | bool:
-        """True where the pixel lies inside the image, at least `margin` px from the border."""
-        uv = np.asarray(uv, dtype=float)
-        i = self.intrinsics
-        inside = ((uv[..., 0] >= -0.5 + margin) & (uv[..., 0] <= i.width - 0.5 - margin)
-                  & (uv[..., 1] >= -0.5 + margin) & (uv[..., 1] <= i.height - 0.5 - margin))
-        return bool(inside) if np.ndim(inside) == 0 else inside

@@ -13,10 +13,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Sequence, Union
 
 import numpy as np
 
-from .pose_estimator import NotVisible
+from .pose_estimator import Estimate, NotVisible
+
+PoseLike = Union[Estimate, Sequence[float]]
 
 
 @dataclass(frozen=True)
@@ -28,7 +31,7 @@ class Travel:
     distance_std: float      # m, from the two poses' covariances (nan if unknown)
 
 
-def _pose3(pose) -> tuple[np.ndarray, np.ndarray | None]:
+def _pose3(pose: PoseLike) -> tuple[np.ndarray, np.ndarray | None]:
     """(x, y, yaw) and an optional 3x3 covariance from an Estimate-like object or a 3-sequence."""
     cov = None
     if hasattr(pose, "x") and hasattr(pose, "yaw"):
@@ -58,7 +61,7 @@ class TravelTracker:
     def has_reference(self) -> bool:
         return self._ref is not None
 
-    def _reference_point(self, pose) -> tuple[np.ndarray, np.ndarray | None]:
+    def _reference_point(self, pose: PoseLike) -> tuple[np.ndarray, np.ndarray | None]:
         """Pose of the tracked point (hat pose minus the rotated hat_offset), covariance propagated."""
         p, cov = _pose3(pose)
         ox, oy = self.hat_offset
@@ -69,14 +72,14 @@ class TravelTracker:
         jac = np.array([[1.0, 0.0, ox * s + oy * c], [0.0, 1.0, -ox * c + oy * s], [0.0, 0.0, 1.0]])
         return q, jac @ cov @ jac.T
 
-    def set_reference(self, pose) -> None:
+    def set_reference(self, pose: PoseLike) -> None:
         """Start measuring from this pose (an Estimate or (x, y, yaw))."""
         p, cov = self._reference_point(pose)
         self._ref, self._ref_cov = p, cov
         self._last, self._last_cov = p, cov
         self._unwrapped_yaw = float(p[2])
 
-    def update(self, pose) -> bool:
+    def update(self, pose: PoseLike | NotVisible) -> bool:
         """Feed the newest pose; returns False (and changes nothing) for a pose-less result."""
         if self._ref is None:
             raise RuntimeError("TravelTracker.update() before set_reference()")
