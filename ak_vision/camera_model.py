@@ -27,7 +27,7 @@ LAB_WIDTH = 640
 LAB_HEIGHT = 480
 LAB_HFOV = math.radians(30.0)
 LAB_POSITION = (0.25, 0.0, 4.0)
-LAB_RPY = (0.0, math.pi / 2.0, 0.0)
+LAB_RPY = (0.0, math.pi / 2.0, math.pi / 2.0)  # looking down, image right = world +x
 
 
 def _finite(name: str, value: float) -> float:

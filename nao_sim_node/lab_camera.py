@@ -14,10 +14,18 @@ import numpy as np
 # pixel corners, and PyBullet flips rows); the projection matrix pre-shifts by this so images obey (fx, fy, cx, cy).
 TINY_RENDERER_PIXEL_SHIFT = (0.5, -0.5)
 
-# Default lab camera looking straight down: image top = world +x, image right = world -y.
+# A camera looking straight down with yaw 0: image top = world +x, image right = world -y.
 LOOKING_DOWN = np.array([[0.0, -1.0, 0.0],      # columns: x_opt, y_opt, z_opt in world
                          [-1.0, 0.0, 0.0],
                          [0.0, 0.0, -1.0]])
+# The lab camera is turned a quarter turn (yaw pi/2: image right = world +x, image top = world +y) so
+# that the long image side lies along the walks (x from -0.59 to 1.09 m at hat height).
+LAB_YAW = math.pi / 2.0
+
+
+def _yaw_rotation(yaw: float) -> np.ndarray:
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 @dataclass(frozen=True, eq=False)
@@ -46,13 +54,14 @@ class CameraModel:
 
     @classmethod
     def looking_down(cls, position: tuple[float, float, float] = (0.25, 0.0, 4.0), hfov_deg: float = 30.0,
-                     width: int = 640, height: int = 480) -> "CameraModel":
-        """Square pixels, fx = fy = (W/2)/tan(HFOV/2), principal point at the image centre."""
+                     width: int = 640, height: int = 480, yaw: float = LAB_YAW) -> "CameraModel":
+        """Square pixels, fx = fy = (W/2)/tan(HFOV/2), principal point at the image centre; the camera
+        body is turned by yaw [rad] about world z (REP-103 yaw of a camera whose body x looks down)."""
         if not 0.0 < hfov_deg < 180.0:
             raise ValueError(f"hfov_deg must be in (0, 180), got {hfov_deg}")
         f = (width / 2.0) / math.tan(math.radians(hfov_deg) / 2.0)
         return cls(int(width), int(height), f, f, (width - 1) / 2.0, (height - 1) / 2.0,
-                   np.asarray(position, dtype=float), LOOKING_DOWN.copy())
+                   np.asarray(position, dtype=float), _yaw_rotation(yaw) @ LOOKING_DOWN)
 
     @property
     def intrinsic_matrix(self) -> np.ndarray:

@@ -146,7 +146,7 @@ class NaoSimNode(Node):
             "lab camera horizontal field of view [rad] (square pixels)", True, fr=(0.05, 3.0)))
         for axis, value in zip("xyz", (0.25, 0.0, 4.0)):
             self.declare_parameter(f"camera_{axis}", value, desc(
-                f"lab camera position {axis} in world [m]; it looks straight down, image top = world +x", True,
+                f"lab camera position {axis} in world [m]; it looks straight down, image right = world +x, image top = +y", True,
                 fr=(-50.0, 50.0)))
         self.declare_parameter("initial_stiffness", 1.0, desc(
             "stiffness of every joint after start and reset (the robot 'wakes up' in StandInit)", fr=(0.0, 1.0)))

@@ -23,14 +23,14 @@ def test_lab_intrinsics_follow_the_brief():
 
 def test_lab_pose_axes(lab):
     r = CameraPose().r_world_optical
-    np.testing.assert_allclose(r[:, 0], [0, -1, 0], atol=1e-12)   # image right = world -y
-    np.testing.assert_allclose(r[:, 1], [-1, 0, 0], atol=1e-12)   # image down = world -x
+    np.testing.assert_allclose(r[:, 0], [1, 0, 0], atol=1e-12)    # image right = world +x
+    np.testing.assert_allclose(r[:, 1], [0, -1, 0], atol=1e-12)   # image down = world -y
     np.testing.assert_allclose(r[:, 2], [0, 0, -1], atol=1e-12)   # optical axis = world -z
     np.testing.assert_allclose(lab.project([0.25, 0.0, 0.0]), [319.5, 239.5], atol=1e-9)
     u_fwd, v_fwd = lab.project([0.35, 0.0, 0.0])
     u_left, v_left = lab.project([0.25, 0.1, 0.0])
-    assert v_fwd < 239.5 and u_fwd == pytest.approx(319.5)       # +x is up in the image
-    assert u_left < 319.5 and v_left == pytest.approx(239.5)     # +y is left in the image
+    assert u_fwd > 319.5 and v_fwd == pytest.approx(239.5)       # +x is right in the image
+    assert v_left < 239.5 and u_left == pytest.approx(319.5)     # +y is up in the image
 
 
 def test_matches_the_world_camera_model_if_present(lab):
@@ -67,7 +67,7 @@ def test_back_project_jacobian_matches_finite_differences(lab):
     np.testing.assert_allclose(jac, num, rtol=1e-5, atol=1e-10)
     # Lab camera: one pixel on the marker plane is depth / f metres.
     np.testing.assert_allclose(np.abs(lab.back_project_jacobian([319.5, 239.5], 0.5)[:, :2]),
-                               np.array([[0, 1], [1, 0]]) * 3.5 / lab.intrinsics.fx, atol=1e-12)
+                               np.array([[1, 0], [0, 1]]) * 3.5 / lab.intrinsics.fx, atol=1e-12)
 
 
 @pytest.mark.parametrize("rpy", [(0.0, math.pi / 2, 0.0), (0.0, math.pi / 2, 0.8), (0.3, 0.9, -2.0),

@@ -108,9 +108,9 @@ def test_orange_and_magenta_are_not_red_or_blue(detector, clean):
 
 
 def test_disc_cut_by_the_image_border_is_partly_hidden(detector):
-    # Hat centre near the top edge (image top = world +x): the red disc is cut by the border.
-    x_top = 0.25 + 239.5 * (4.0 - GEOMETRY.marker_height) / CAMERA.intrinsics.fy
-    img = render_hat(CAMERA, HatPose(x_top - 0.06, 0.0, 0.0, GEOMETRY.marker_height), GEOMETRY)
+    # Hat centre near the right edge (image right = world +x): the red disc is cut by the border.
+    x_edge = 0.25 + 319.5 * (4.0 - GEOMETRY.marker_height) / CAMERA.intrinsics.fx
+    img = render_hat(CAMERA, HatPose(x_edge - 0.06, 0.0, 0.0, GEOMETRY.marker_height), GEOMETRY)
     det = detector.detect(img)
     assert det.red.status == PARTLY_HIDDEN
     assert det.blue.status == OK

@@ -144,7 +144,7 @@ def test_missing_marker_is_not_visible(estimator):
 
 
 def test_marker_out_of_view_is_not_visible(estimator):
-    for hat in (_hat(-0.5, 0.0, 0.0), _hat(1.0, 0.0, 0.0), _hat(1.2, 0.5, 1.0)):
+    for hat in (_hat(-0.75, 0.0, 0.0), _hat(1.25, 0.0, 0.0), _hat(0.3, 0.8, 1.0)):
         res = estimator.estimate(render_hat(estimator.camera, hat, GEOMETRY))
         assert isinstance(res, NotVisible), hat
         assert res.reason.split("_", 1)[1] in ("missing", "partly_hidden")
@@ -163,9 +163,9 @@ def test_two_red_blobs_are_not_visible(estimator):
 def test_inconsistent_separation_is_not_visible(estimator):
     res = estimator.pose_from_pixels([300.0, 200.0], [300.0, 300.0], np.eye(2) * 0.01, np.eye(2) * 0.01)
     assert isinstance(res, NotVisible) and res.reason == SEPARATION_MISMATCH
-    ok = estimator.pose_from_pixels([319.5, 200.0], [319.5, 241.4], np.eye(2) * 0.01, np.eye(2) * 0.01)
+    ok = estimator.pose_from_pixels([340.2, 239.5], [298.8, 239.5], np.eye(2) * 0.01, np.eye(2) * 0.01)
     assert isinstance(ok, Estimate)
-    assert ok.yaw == pytest.approx(0.0, abs=1e-9)   # red above blue in the image = facing +x
+    assert ok.yaw == pytest.approx(0.0, abs=1e-9)   # red right of blue in the image = facing +x
 
 
 def test_level_hat_geometry():

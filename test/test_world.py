@@ -215,11 +215,11 @@ def test_camera_intrinsics_of_the_lab_camera():
     assert (cam.width, cam.height) == (640, 480)
     assert cam.fx == cam.fy == pytest.approx(320.0 / np.tan(np.radians(15.0)))
     assert (cam.cx, cam.cy) == (319.5, 239.5)
-    # image top = world +x, image right = world -y
+    # turned a quarter turn: image right = world +x (the walks run along the long side), image top = +y
     centre, ahead, left = cam.project(np.array([[0.25, 0, 0], [0.35, 0, 0], [0.25, 0.1, 0]]))
     assert centre == pytest.approx((319.5, 239.5))
-    assert ahead[1] < centre[1] and ahead[0] == pytest.approx(centre[0])
-    assert left[0] < centre[0] and left[1] == pytest.approx(centre[1])
+    assert ahead[0] > centre[0] and ahead[1] == pytest.approx(centre[1])
+    assert left[1] < centre[1] and left[0] == pytest.approx(centre[0])
 
 
 def disc_centroid(image: np.ndarray, rgb: tuple[int, int, int], background: np.ndarray | None = None):

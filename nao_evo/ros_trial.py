@@ -1,0 +1,225 @@
+"""One try of a genome over the ROS graph of one worker stack (sim or real robot + ak_motion + ak_vision).
+
+Per try, in this order (docs/interfaces.md):
+1. the genome goes to ak_motion over `set_parameters_atomically` (only when it changed);
+2. ak_motion `~/reset` (idle, holding StandInit), then the world's `reset` (a real robot's bridge: the
+   operator puts it back), whose answer carries `stamp_ns`, the time of the first state after it;
+3. a `walk_command` stamped `stamp_ns + settle`: ak_motion starts exactly at that tick, so a try is
+   deterministic in lock-step;
+4. `walk_status` of that command until done / fallen / timeout / aborted;
+5. the travelled pose from two ak_vision `robot_pose` estimates: the one of the reset image (stamp
+   `stamp_ns`) and the first one at least `measure_delay` after the walk ended.
+Nothing here reads simulator ground truth unless `measure="ground_truth"` is asked for (a diagnostic
+of the simulator, never the fitness of a run).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+import re
+import time
+from typing import Mapping
+
+from diagnostic_msgs.msg import DiagnosticStatus
+from geometry_msgs.msg import PoseWithCovarianceStamped
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+from rcl_interfaces.srv import SetParameters, SetParametersAtomically
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from std_srvs.srv import Trigger
+from geometry_msgs.msg import PoseStamped
+
+from ak_motion.loci import BY_NAME
+from ak_motion.node import goal_for
+from ak_vision.markers import SIM_HAT_FORWARD_OFFSET
+from ak_vision.travel_tracker import Travel, TravelTracker
+from nao_sim_node.lockstep_io import ns_to_stamp, stamp_to_ns
+
+TERMINAL = ("done", "fallen", "timeout", "aborted")
+MEASURES = ("vision", "ground_truth")
+RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
+
+
+class WorkerError(RuntimeError):
+    """The stack did not answer as the protocol says (dead, hung, refusing): restart it and retry."""
+
+
+@dataclass(frozen=True)
+class TryOutcome:
+    state: str                  # done | fallen | timeout | aborted
+    elapsed_s: float            # walk time reported by ak_motion (its clock: sim time in simulation)
+    travel: Travel | None       # displacement in the start heading frame; None if not measurable
+    measured_by: str
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class _Pose:
+    x: float
+    y: float
+    yaw: float
+    covariance: tuple | None
+
+
+class RosTrialClient:
+    """Runs tries on the worker stack under `namespace` ("" for the root namespace)."""
+
+    def __init__(self, node: Node, executor: SingleThreadedExecutor, namespace: str = "",
+                 measure: str = "vision", settle_s: float = 1.0, measure_delay_s: float = 0.6,
+                 hat_offset: tuple[float, float] = (SIM_HAT_FORWARD_OFFSET, 0.0)):
+        if measure not in MEASURES:
+            raise ValueError(f"measure must be one of {', '.join(MEASURES)}, got {measure!r}")
+        self.node, self.executor = node, executor
+        ns = namespace.rstrip("/")
+        self.namespace, self.measure = ns or "/", measure
+        self.settle_ns = int(settle_s * 1e9)
+        self.measure_delay_ns = int(measure_delay_s * 1e9)
+        self.hat_offset = hat_offset if measure == "vision" else (0.0, 0.0)
+        self._genome: dict | None = None
+        self._statuses: list[dict] = []
+        self._poses: dict[int, _Pose] = {}
+        self.sim_reset = node.create_client(Trigger, f"{ns}/reset")
+        self.sim_params = node.create_client(SetParameters, f"{ns}/nao_sim/set_parameters")
+        self.motion_params = node.create_client(SetParametersAtomically, f"{ns}/ak_motion/set_parameters_atomically")
+        self.motion_reset = node.create_client(Trigger, f"{ns}/ak_motion/reset")
+        self.walk_pub = node.create_publisher(PoseStamped, f"{ns}/walk_command", 10)
+        node.create_subscription(DiagnosticStatus, f"{ns}/walk_status", self._on_status, RELIABLE)
+        if measure == "vision":
+            node.create_subscription(PoseWithCovarianceStamped, f"{ns}/robot_pose", self._on_pose, RELIABLE)
+        else:
+            node.create_subscription(Odometry, f"{ns}/ground_truth", self._on_truth, RELIABLE)
+
+    # ---------------------------------------------------------------- incoming
+    def _on_status(self, msg: DiagnosticStatus) -> None:
+        self._statuses.append({kv.key: kv.value for kv in msg.values} | {"message": msg.message})
+
+    def _store_pose(self, stamp, pose: _Pose) -> None:
+        self._poses[stamp_to_ns(stamp)] = pose
+        if len(self._poses) > 500:
+            for key in sorted(self._poses)[:100]:
+                del self._poses[key]
+
+    def _on_pose(self, msg: PoseWithCovarianceStamped) -> None:
+        p, q = msg.pose.pose.position, msg.pose.pose.orientation
+        cov = msg.pose.covariance
+        cov3 = (cov[0], cov[1], cov[5], cov[6], cov[7], cov[11], cov[30], cov[31], cov[35])
+        self._store_pose(msg.header.stamp, _Pose(p.x, p.y, _yaw(q), cov3))
+
+    def _on_truth(self, msg: Odometry) -> None:
+        p, q = msg.pose.pose.position, msg.pose.pose.orientation
+        self._store_pose(msg.header.stamp, _Pose(p.x, p.y, _yaw(q), None))
+
+    # ---------------------------------------------------------------- protocol steps
+    def wait_ready(self, timeout_s: float) -> None:
+        """Block until the stack's services and topics are matched (start-up discovery)."""
+        deadline = time.monotonic() + timeout_s
+        for client in (self.sim_reset, self.sim_params, self.motion_params, self.motion_reset):
+            if not client.wait_for_service(timeout_sec=max(0.1, deadline - time.monotonic())):
+                raise WorkerError(f"{self.namespace}: service {client.srv_name} not available after {timeout_s:g} s")
+        self._spin_until(lambda: self.walk_pub.get_subscription_count() > 0, deadline, "ak_motion's walk_command")
+
+    def run_try(self, genome: Mapping[str, float], primitive: str, target: float, try_seed: int,
+                timeout_s: float) -> TryOutcome:
+        """One try; raises WorkerError if the stack breaks the protocol within timeout_s wall seconds."""
+        deadline = time.monotonic() + timeout_s
+        self._set_genome(genome, deadline)
+        self._call(self.motion_reset, Trigger.Request(), deadline)
+        self._set_try_seed(try_seed, deadline)
+        answer = self._call(self.sim_reset, Trigger.Request(), deadline)
+        found = re.search(r"stamp_ns=(\d+)", answer.message)
+        if not answer.success or not found:
+            raise WorkerError(f"{self.namespace}: reset failed: {answer.message!r}")
+        reset_ns = int(found.group(1))
+        start_ns = reset_ns + self.settle_ns
+        self._statuses.clear()
+        goal = goal_for(primitive, target)
+        ns_to_stamp(start_ns, goal.header.stamp)
+        self.walk_pub.publish(goal)
+        status = self._spin_until(lambda: self._terminal_status(start_ns), deadline, "the walk's end")
+        if status["state"] == "rejected":
+            raise WorkerError(f"{self.namespace}: walk_command rejected: {status['message']}")
+        end_ns = int(status["end_stamp_ns"] or status["stamp_ns"])
+        travel, note = self._measure(reset_ns, start_ns, end_ns + self.measure_delay_ns, deadline)
+        return TryOutcome(status["state"], float(status["elapsed_s"] or 0.0), travel, self.measure, note)
+
+    def _terminal_status(self, start_ns: int) -> dict | None:
+        for st in self._statuses:
+            if int(st.get("command_stamp_ns") or -1) != start_ns:
+                continue
+            if st["state"] in TERMINAL or st["state"] == "rejected":
+                return st
+        for st in self._statuses:  # a rejection names no command stamp: it is this command's
+            if st["state"] == "rejected":
+                return st
+        return None
+
+    def _measure(self, reset_ns: int, start_ns: int, after_ns: int, deadline: float):
+        """Travel from the last pose before the walk started to the first one at/after after_ns."""
+        def first_after():
+            later = [s for s in self._poses if s >= after_ns]
+            return min(later) if later else None
+        try:
+            end_key = self._spin_until(first_after, deadline, "a pose estimate after the walk")
+        except WorkerError:
+            return None, f"no {self.measure} pose after the walk"
+        before = [s for s in self._poses if reset_ns <= s < start_ns]
+        if not before:
+            return None, f"no {self.measure} pose between the reset and the walk's start"
+        tracker = TravelTracker(self.hat_offset)
+        tracker.set_reference(self._poses[max(before)])
+        for stamp in sorted(s for s in self._poses if max(before) < s <= end_key):
+            tracker.update(self._poses[stamp])   # unwraps the heading through a turn
+        return tracker.travel(), ""
+
+    def _set_genome(self, genome: Mapping[str, float], deadline: float) -> None:
+        genome = dict(genome)
+        if genome == self._genome:
+            return
+        params = [Parameter(name=name, value=_value(name, value)) for name, value in genome.items()]
+        answer = self._call(self.motion_params, SetParametersAtomically.Request(parameters=params), deadline)
+        if not answer.result.successful:
+            raise WorkerError(f"{self.namespace}: ak_motion refused the genome: {answer.result.reason}")
+        self._genome = genome
+
+    def _set_try_seed(self, try_seed: int, deadline: float) -> None:
+        value = ParameterValue(type=ParameterType.PARAMETER_INTEGER, integer_value=int(try_seed))
+        answer = self._call(self.sim_params, SetParameters.Request(
+            parameters=[Parameter(name="try_seed", value=value)]), deadline)
+        if not answer.results[0].successful:
+            raise WorkerError(f"{self.namespace}: try_seed refused: {answer.results[0].reason}")
+
+    def forget_genome(self) -> None:
+        """After a restart of ak_motion the genome must be sent again."""
+        self._genome = None
+
+    # ---------------------------------------------------------------- spinning
+    def _call(self, client, request, deadline: float):
+        if not client.wait_for_service(timeout_sec=max(0.0, deadline - time.monotonic())):
+            raise WorkerError(f"{self.namespace}: service {client.srv_name} is gone")
+        future = client.call_async(request)
+        self._spin_until(future.done, deadline, f"the answer of {client.srv_name}")
+        if future.result() is None:
+            raise WorkerError(f"{self.namespace}: {client.srv_name} failed: {future.exception()}")
+        return future.result()
+
+    def _spin_until(self, predicate, deadline: float, what: str):
+        while True:
+            result = predicate()
+            if result:
+                return result
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                raise WorkerError(f"{self.namespace}: no {what} within the try's wall-clock timeout")
+            self.executor.spin_once(timeout_sec=min(0.05, remaining))
+
+
+def _value(name: str, value) -> ParameterValue:
+    if BY_NAME[name].is_int:
+        return ParameterValue(type=ParameterType.PARAMETER_INTEGER, integer_value=int(value))
+    return ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=float(value))
+
+
+def _yaw(q) -> float:
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
