@@ -20,7 +20,7 @@ from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType,
                                 SetParametersResult)
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu, JointState
@@ -31,6 +31,7 @@ from ak_motion.footsteps import PlanError, check_primitive
 from ak_motion.loci import LOCI, BY_NAME, GenomeError, check_value
 from ak_motion.walk_controller import (ACCEPTED, CommandRefused, Reading, WALKING, WalkController)
 from nao_sim_node.joints import JOINT_NAMES, NUM_JOINTS, STAND_INIT_POSITIONS
+from nao_sim_node.ros_main import run_node
 from nao_sim_node.lockstep_io import PolledSubscription, ns_to_stamp, stamp_to_ns
 
 LOCKSTEP_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
@@ -297,21 +298,7 @@ def _xyzw(q) -> np.ndarray:
 
 
 def main(args=None) -> int:
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = AkMotionNode()
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        node.run(executor)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
-    return 0
+    return run_node(AkMotionNode, args)
 
 
 if __name__ == "__main__":

@@ -97,9 +97,6 @@ class RosTrialClient:
 
     def _store_pose(self, stamp, pose: _Pose) -> None:
         self._poses[stamp_to_ns(stamp)] = pose
-        if len(self._poses) > 500:
-            for key in sorted(self._poses)[:100]:
-                del self._poses[key]
 
     def _on_pose(self, msg: PoseWithCovarianceStamped) -> None:
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
@@ -127,6 +124,7 @@ class RosTrialClient:
         self._set_genome(genome, deadline)
         self._call(self.motion_reset, Trigger.Request(), deadline)
         self._set_try_seed(try_seed, deadline)
+        self._poses.clear()     # poses of this try only (stamps keep increasing across resets)
         answer = self._call(self.sim_reset, Trigger.Request(), deadline)
         found = re.search(r"stamp_ns=(\d+)", answer.message)
         if not answer.success or not found:

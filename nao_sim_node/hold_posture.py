@@ -10,13 +10,14 @@ import sys
 
 import rclpy
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from .joints import JOINT_NAMES, STAND_INIT_POSITIONS
 from .lockstep_io import PolledSubscription
 from .node import LOCKSTEP_QOS
+from .ros_main import run_node
 
 
 class HoldPostureNode(Node):
@@ -58,21 +59,7 @@ class HoldPostureNode(Node):
 
 
 def main(args=None) -> int:
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = HoldPostureNode()
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        node.run(executor)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
-    return 0
+    return run_node(HoldPostureNode, args)
 
 
 if __name__ == "__main__":

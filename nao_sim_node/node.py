@@ -19,7 +19,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
@@ -31,6 +31,7 @@ from .floors import floor_names
 from .lab_camera import CameraModel
 from .joints import JOINT_NAMES, STAND_INIT_POSITIONS, JointLimits
 from .lockstep_io import PolledSubscription, stamp_to_ns, wait_until
+from .ros_main import ConfigError, run_node
 from .ros_messages import StateMessages, camera_messages
 from .variation import TryVariation
 from .world import NaoWorld
@@ -51,10 +52,6 @@ class TickCounters:
     lockstep_timeouts: int = 0
     faults: int = 0
     resets: int = 0
-
-
-class ConfigError(ValueError):
-    """A start-up parameter the node cannot run with; the message lists the valid values."""
 
 
 class NaoSimNode(Node):
@@ -311,6 +308,9 @@ class NaoSimNode(Node):
         msg.header.stamp = self.msgs.clock.clock
         self.pub_diag.publish(msg)
 
+    def close(self) -> None:
+        self.world.close()
+
     def run(self, executor: SingleThreadedExecutor) -> None:
         tick_wall = self.tick_ns * 1e-9
         next_deadline = time.monotonic()
@@ -332,26 +332,7 @@ def _friction(value: float) -> float | None:
 
 
 def main(args=None) -> int:
-    rclpy.init(args=args)
-    node = None
-    code = 0
-    try:
-        node = NaoSimNode()
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        node.run(executor)
-    except ConfigError as exc:
-        rclpy.logging.get_logger("nao_sim").fatal(f"refusing to start: {exc}")
-        code = 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.report(force=True) if rclpy.ok() else None
-            node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
-    return code
+    return run_node(NaoSimNode, args)
 
 
 if __name__ == "__main__":
