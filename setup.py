@@ -27,6 +27,7 @@ setup(
             "nao_sim_node = nao_sim_node.node:main",
             "hold_posture = nao_sim_node.hold_posture:main",
             "ak_motion = ak_motion.node:main",
+            "ak_vision = ak_vision.node:main",
             "nao_evo_report = nao_evo.report:main",
         ],
     },
