@@ -1,6 +1,7 @@
 """The six motion controllers of Section 5.1, their targets and how a try's deviation is measured.
 
-Walks cover `distance_m` (paper: 0.75 m) along the controller's direction, turns rotate by
+Walks cover their distance (TrialParams: 0.75 m forward/backward as the paper, 0.30 m sideways) along
+the controller's direction, turns rotate by
 `turn_angle_rad` (default pi/2; the paper names no angle). REP-103 frame `world`: x = start heading,
 y = left, yaw positive counter-clockwise, so turn_left ends at yaw +angle.
 

@@ -1,7 +1,7 @@
 """Named GA + trial settings.
 
 paper: Table 2 (lambda 150, mu 15, Omega 20, p_c 1.0, p_m 0.2, phi 0.1), m = 3 tries, 20 s timeout,
-       75 cm walks and pi/2 turns, for all six controllers. mu + Omega * lambda = 3015 individuals,
+       75 cm forward/backward walks, 30 cm sideways walks and pi/2 turns, for all six controllers. mu + Omega * lambda = 3015 individuals,
        9045 tries per controller.
 quick: an end-to-end smoke evolution: mu 6, lambda 12, Omega 4, m 2 -> 6 + 4 * 12 = 54 individuals,
        108 tries. At ~1 s wall per try over ROS that is ~2 min on one worker; even if every try ran

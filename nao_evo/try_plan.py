@@ -27,7 +27,6 @@ if TYPE_CHECKING:
 
 GA_STREAM = 0
 TRY_STREAM = 1
-VARIATION_STREAM = 0  # under a try seed
 
 
 def _check_seed(seed: int) -> int:
@@ -67,5 +66,4 @@ class TryPlan:
 def try_variation(seed: int) -> "TryVariation":
     """The world variation of the try with this seed (same seed, same world)."""
     from nao_sim_node.variation import TryVariation  # pure numpy; imported late to keep the GA core light
-    sequence = np.random.SeedSequence(_check_seed(seed), spawn_key=(VARIATION_STREAM,))
-    return TryVariation.sample(np.random.Generator(np.random.PCG64(sequence)))
+    return TryVariation.from_seed(_check_seed(seed))

@@ -122,7 +122,8 @@ class NaoSimNode(Node):
         self.declare_parameter("seed", 0, desc("world seed (sensor noise); applied at reset", ir=(0, 2**31 - 1)))
         self.declare_parameter("try_seed", -1, desc(
             "SIMULATION ONLY: seed of the per-try variation (start-pose jitter, friction and motor-strength "
-            "scale, IMU noise) applied at the next reset; -1 = none", ir=(-1, 2**31 - 1)))
+            "scale, IMU noise; nao_sim_node.variation.TryVariation.from_seed) and sensor-noise seed applied at "
+            "the next reset; -1 = none", ir=(-1, 2**32 - 1)))
         self.declare_parameter("physics_rate", 200.0, desc("physics steps per second of sim time [Hz]",
                                                             read_only=True, fr=(50.0, 2000.0)))
         self.declare_parameter("control_rate", 50.0, desc(
@@ -185,15 +186,15 @@ class NaoSimNode(Node):
 
     def _on_reset(self, request, response):
         p = self._params()
-        variation = None
-        if p["try_seed"] >= 0:
-            variation = TryVariation.sample(np.random.default_rng(p["try_seed"]))
+        # A try seed sets the variation and the sensor-noise seed, exactly as in-process trials do.
+        variation = TryVariation.from_seed(p["try_seed"]) if p["try_seed"] >= 0 else None
+        seed = p["try_seed"] if p["try_seed"] >= 0 else p["seed"]
         try:
             if (p["floor"], _friction(p["friction"])) != self._world_floor:
                 replacement = self._make_world(p)  # a new floor is a new world; built before the old one goes
                 self.world.close()
                 self.world = replacement
-            self.world.reset(seed=p["seed"], variation=variation)
+            self.world.reset(seed=seed, variation=variation)
         except ValueError as exc:
             response.success, response.message = False, f"reset refused: {exc}"
             return response

@@ -58,4 +58,16 @@ class TryVariation:
                    joint_noise_std=joint_noise_std)
 
 
+    @classmethod
+    def from_seed(cls, seed: int) -> "TryVariation":
+        """The variation of a try seed (an integer >= 0): drawn by sample() from a Generator on
+        SeedSequence(seed, spawn_key=(0,)), so the GA, the sim node and in-process trials agree; the
+        sensor noise comes from NaoWorld.reset(seed=seed), an independent stream."""
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise ValueError(f"try seed must be an integer >= 0, got {seed!r}")
+        sequence = np.random.SeedSequence(int(seed), spawn_key=(VARIATION_STREAM,))
+        return cls.sample(np.random.Generator(np.random.PCG64(sequence)))
+
+
+VARIATION_STREAM = 0  # child stream of a try seed that draws its variation
 NO_VARIATION = TryVariation()
