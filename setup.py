@@ -28,6 +28,7 @@ setup(
             "hold_posture = nao_sim_node.hold_posture:main",
             "ak_motion = ak_motion.node:main",
             "ak_vision = ak_vision.node:main",
+            "ga_orchestrator = nao_evo.orchestrator:main",
             "nao_evo_report = nao_evo.report:main",
         ],
     },

@@ -14,6 +14,7 @@ import numpy as np
 FALLEN_TILT = 0.80      # rad (46 deg)
 FALLING_TILT = 0.55     # rad (32 deg)
 FALLING_RATE = 1.5      # rad/s of tilt growth
+UPRIGHT_TILT = 0.35     # rad (20 deg): below it a robot that was put back counts as standing again
 
 
 def tilt_from_quaternion(q_xyzw) -> float:
@@ -27,7 +28,11 @@ def tilt_from_quaternion(q_xyzw) -> float:
 
 
 class FallDetector:
-    """Latches once a fall is seen; reset() re-arms it."""
+    """Latches once a fall is seen; reset() re-arms it.
+
+    After reset() the detector stays disarmed until the torso reads upright (tilt < UPRIGHT_TILT):
+    the robot is reset while it still lies on the floor (ak_motion's ~/reset comes before the world's
+    reset, or before a person stands it up), and those readings must not count as a new fall."""
 
     def __init__(self, fallen_tilt: float = FALLEN_TILT, falling_tilt: float = FALLING_TILT,
                  falling_rate: float = FALLING_RATE) -> None:
@@ -39,6 +44,7 @@ class FallDetector:
         self.reset()
 
     def reset(self) -> None:
+        self.armed = False
         self.fallen = False
         self.tilt = 0.0
         self.tilt_rate = 0.0
@@ -54,6 +60,9 @@ class FallDetector:
             self.tilt_rate = (tilt - self._last[1]) / (time - self._last[0])
         self._last = (time, tilt)
         self.tilt = tilt
+        if not self.armed:
+            self.armed = tilt < UPRIGHT_TILT
+            return False
         # The gyro's horizontal part bounds how fast the torso can be tipping; it guards the
         # finite difference against a single noisy sample.
         tipping = min(self.tilt_rate, float(math.hypot(g[0], g[1])) + 1e-9)

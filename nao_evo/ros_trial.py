@@ -68,10 +68,14 @@ class RosTrialClient:
 
     def __init__(self, node: Node, executor: SingleThreadedExecutor, namespace: str = "",
                  measure: str = "vision", settle_s: float = 1.0, measure_delay_s: float = 0.6,
-                 hat_offset: tuple[float, float] = (SIM_HAT_FORWARD_OFFSET, 0.0)):
+                 hat_offset: tuple[float, float] = (SIM_HAT_FORWARD_OFFSET, 0.0),
+                 health_check=None):
+        """health_check: optional callable returning a reason (str) when the stack is known dead; it is
+        polled while waiting so a dead process is noticed at once, not after the timeout."""
         if measure not in MEASURES:
             raise ValueError(f"measure must be one of {', '.join(MEASURES)}, got {measure!r}")
         self.node, self.executor = node, executor
+        self.health_check = health_check
         ns = namespace.rstrip("/")
         self.namespace, self.measure = ns or "/", measure
         self.settle_ns = int(settle_s * 1e9)
@@ -207,6 +211,9 @@ class RosTrialClient:
             result = predicate()
             if result:
                 return result
+            problem = self.health_check() if self.health_check is not None else None
+            if problem:
+                raise WorkerError(f"{self.namespace}: {problem} (while waiting for {what})")
             remaining = deadline - time.monotonic()
             if remaining <= 0:
                 raise WorkerError(f"{self.namespace}: no {what} within the try's wall-clock timeout")

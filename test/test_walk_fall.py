@@ -74,3 +74,12 @@ def test_latches_until_reset():
 def test_bad_gyro_is_refused():
     with pytest.raises(ValueError, match="gyro"):
         FallDetector().update(0.0, [0, 0, 0, 1], [0.0, math.nan, 0.0])
+
+
+def test_reset_while_lying_waits_until_the_robot_is_upright_again():
+    detector = FallDetector()
+    assert feed(detector, [1.5] * 5)[-1]                  # lying: a fall
+    detector.reset()                                      # re-armed while still lying on the floor
+    assert not any(feed(detector, [1.5] * 10))            # still lying: not a new fall
+    assert not any(feed(detector, [0.1] * 5))             # put back on its feet: armed again
+    assert feed(detector, [0.1, 0.4, 0.9, 1.2])[-1]       # and the next fall is seen

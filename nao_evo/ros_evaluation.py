@@ -1,0 +1,205 @@
+"""The GA's evaluate_map over ROS: N worker stacks, one thread each, a shared queue of individuals.
+
+Each worker thread owns a node, an executor and a RosTrialClient for its stack and evaluates whole
+individuals (all m tries on the run's try seeds). A worker whose stack dies or stops answering is
+restarted (own stacks) or waited for (attached stacks) and the individual goes back into the queue:
+no evaluation is lost, and since an individual's evaluation is only recorded once all its tries are
+done, none is counted twice.
+"""
+from __future__ import annotations
+
+import queue
+import threading
+import time
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+
+from nao_evo.algorithm import Candidate
+from nao_evo.controllers import ControllerTarget
+from nao_evo.fitness import Evaluation, TryResult, evaluate_tries
+from nao_evo.ros_trial import RosTrialClient, TryOutcome, WorkerError
+from nao_evo.worker_stack import WorkerStack
+
+MOVED_DISTANCE = 0.02   # m: less displacement and less than MOVED_ANGLE of turn = the robot did not move
+MOVED_ANGLE = 0.05      # rad
+MAX_DISPATCHES = 6      # an individual that breaks this many stacks in a row aborts the run
+MAX_FAILED_STARTS = 4   # a stack that cannot come up this many times in a row aborts the run
+
+
+@dataclass(frozen=True)
+class EvaluationSettings:
+    target: ControllerTarget
+    try_seeds: tuple[int, ...]
+    timeout_s: float                   # Formula 1's t_TIMEOUT (ak_motion's walk_timeout)
+    try_wall_timeout_s: float = 90.0   # a try taking longer on the wall clock = a hung stack
+    ready_timeout_s: float = 60.0
+    measure: str = "vision"
+
+
+class EvaluationAborted(RuntimeError):
+    pass
+
+
+def try_result(outcome: TryOutcome, target: ControllerTarget, worker: str, seed: int) -> TryResult:
+    """A try's ROS outcome as Formula 1's input (deviation in cm or deg, time in s)."""
+    fell, timed_out = outcome.state == "fallen", outcome.state in ("timeout", "aborted")
+    travel = outcome.travel
+    if travel is None:
+        # A finished walk the camera could not measure scores the largest deviation (never a guess).
+        return TryResult(delta_d=target.worst_error, time_s=outcome.elapsed_s, fell=fell, timed_out=timed_out,
+                         moved=False, worker=worker, seed=seed)
+    moved = travel.distance > MOVED_DISTANCE or abs(travel.heading_change) > MOVED_ANGLE
+    delta = min(target.delta_d(travel.forward, travel.left, travel.heading_change), target.worst_error)
+    return TryResult(delta_d=delta, time_s=outcome.elapsed_s, fell=fell, timed_out=timed_out, moved=moved,
+                     worker=worker, seed=seed, final_pose=(travel.forward, travel.left, travel.heading_change))
+
+
+class _Worker(threading.Thread):
+    def __init__(self, pool: "RosEvaluationPool", name: str, namespace: str, stack: WorkerStack | None):
+        super().__init__(name=f"worker-{name}", daemon=True)
+        self.pool, self.label, self.namespace, self.stack = pool, name, namespace, stack
+        self.evaluated = 0
+        self.restarts = 0
+
+    def _health(self) -> str | None:
+        if self.stack is None:
+            return None
+        dead = self.stack.dead()
+        return f"process {', '.join(dead)} died" if dead else None
+
+    def run(self) -> None:
+        node = rclpy.create_node(f"ga_worker_{self.label}", context=self.pool.context)
+        executor = SingleThreadedExecutor(context=self.pool.context)
+        executor.add_node(node)
+        settings = self.pool.settings
+        client = RosTrialClient(node, executor, self.namespace, measure=settings.measure,
+                                health_check=self._health)
+        try:
+            if self.stack is not None:
+                self.stack.start()
+            self._ready(client)
+            while True:
+                job = self.pool.jobs.get()
+                if job is None:
+                    return
+                self._evaluate(client, *job)
+        finally:
+            if self.stack is not None:
+                self.stack.stop()
+            executor.shutdown()
+            node.destroy_node()
+
+    def _ready(self, client: RosTrialClient) -> None:
+        for _ in range(MAX_FAILED_STARTS):
+            try:
+                client.wait_ready(self.pool.settings.ready_timeout_s)
+                return
+            except WorkerError as exc:
+                self._recover(client, exc)
+        where = f"; see the logs in {self.stack.log_dir}" if self.stack is not None else ""
+        self.pool.fail(EvaluationAborted(f"{self.namespace} did not come up {MAX_FAILED_STARTS} times{where}"))
+        raise EvaluationAborted(f"{self.namespace} did not come up")
+
+    def _recover(self, client: RosTrialClient, exc: Exception) -> None:
+        self.restarts += 1
+        self.pool.log(f"{self.namespace}: {exc}; {'restarting the stack' if self.stack else 'waiting for it'}")
+        client.forget_genome()
+        if self.stack is not None:
+            self.stack.restart()
+        else:
+            time.sleep(5.0)
+        if self.pool.stopping.is_set():
+            raise EvaluationAborted("stopping")
+
+    def _evaluate(self, client: RosTrialClient, slot: int, candidate: Candidate, dispatches: int) -> None:
+        s = self.pool.settings
+        try:
+            tries = []
+            for seed in s.try_seeds:
+                outcome = client.run_try(candidate.genome, s.target.controller, s.target.target, seed,
+                                         s.try_wall_timeout_s)
+                tries.append(try_result(outcome, s.target, self.label, seed))
+        except WorkerError as exc:
+            if dispatches + 1 >= MAX_DISPATCHES:
+                self.pool.fail(EvaluationAborted(
+                    f"generation {candidate.generation} individual {candidate.index} broke {MAX_DISPATCHES} "
+                    f"stacks in a row; last: {exc}"))
+                return
+            self.pool.jobs.put((slot, candidate, dispatches + 1))   # dispatched again, nothing recorded
+            self._ready_after(client, exc)
+            return
+        evaluation = evaluate_tries(tries, s.target.fitness_spec(s.timeout_s))
+        self.evaluated += 1
+        self.pool.complete(slot, candidate, evaluation)
+
+    def _ready_after(self, client: RosTrialClient, exc: Exception) -> None:
+        self._recover(client, exc)
+        self._ready(client)
+
+
+class RosEvaluationPool:
+    """evaluate_map(candidates) -> evaluations over worker stacks; use as a context manager."""
+
+    def __init__(self, settings: EvaluationSettings, stacks: Sequence[WorkerStack] = (),
+                 attach: Sequence[str] = (), record: Callable[[Candidate, Evaluation], None] | None = None,
+                 log: Callable[[str], None] = print, progress: Callable[[int, int], None] | None = None,
+                 context=None):
+        if not stacks and not attach:
+            raise ValueError("need at least one worker stack to start or one namespace to attach to")
+        self.settings, self.record, self.log, self.progress = settings, record, log, progress
+        self.context = context
+        self.jobs: queue.Queue = queue.Queue()
+        self.stopping = threading.Event()
+        self._lock = threading.Lock()
+        self._results: dict[int, Evaluation] = {}
+        self._done = threading.Condition(self._lock)
+        self._failure: Exception | None = None
+        self.workers = [_Worker(self, s.name, s.namespace, s) for s in stacks]
+        self.workers += [_Worker(self, ns.strip("/").replace("/", "_") or "root", ns, None) for ns in attach]
+
+    def __enter__(self) -> "RosEvaluationPool":
+        for w in self.workers:
+            w.start()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def close(self) -> None:
+        self.stopping.set()
+        for _ in self.workers:
+            self.jobs.put(None)
+        for w in self.workers:
+            w.join(timeout=30.0)
+
+    def complete(self, slot: int, candidate: Candidate, evaluation: Evaluation) -> None:
+        if self.record is not None:
+            self.record(candidate, evaluation)
+        with self._done:
+            self._results[slot] = evaluation
+            self._done.notify_all()
+
+    def fail(self, exc: Exception) -> None:
+        with self._done:
+            self._failure = exc
+            self._done.notify_all()
+
+    def __call__(self, candidates: Sequence[Candidate]) -> list[Evaluation]:
+        with self._done:
+            self._results = {}
+        for slot, candidate in enumerate(candidates):
+            self.jobs.put((slot, candidate, 0))
+        with self._done:
+            while len(self._results) < len(candidates):
+                if self._failure is not None:
+                    raise self._failure
+                if not any(w.is_alive() for w in self.workers):
+                    raise EvaluationAborted("every worker thread has ended")
+                self._done.wait(timeout=1.0)
+                if self.progress is not None:
+                    self.progress(len(self._results), len(candidates))
+            return [self._results[i] for i in range(len(candidates))]
+

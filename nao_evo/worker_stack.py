@@ -1,0 +1,103 @@
+"""One worker stack as OS processes: nao_sim_node + ak_motion + ak_vision in their own namespace and clock.
+
+Each node runs in its own process (`python -m <module>` of this interpreter, so the source tree and an
+installed package behave alike). Children get SIGTERM when the orchestrator dies, even by SIGKILL
+(Linux PR_SET_PDEATHSIG), so no simulator is left running headless.
+"""
+from __future__ import annotations
+
+import ctypes
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+MODULES = {"nao_sim_node": "nao_sim_node.node", "ak_motion": "ak_motion.node", "ak_vision": "ak_vision.node"}
+_PR_SET_PDEATHSIG = 1
+try:  # loaded here, not in the child: no dlopen between fork and exec
+    _LIBC = ctypes.CDLL("libc.so.6", use_errno=True)
+except OSError:
+    _LIBC = None  # not Linux: children then outlive a SIGKILLed parent
+
+
+def _die_with_parent() -> None:  # runs in the child between fork and exec
+    if _LIBC is not None:
+        _LIBC.prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+
+
+@dataclass
+class StackConfig:
+    floor: str = "carpet"
+    camera_rate: float = 2.0            # Hz of sim time: the reset image and one after the walk suffice
+    camera_width: int = 640
+    camera_height: int = 480
+    sim_params: dict = field(default_factory=dict)
+    motion_params_file: str | None = None
+
+
+class WorkerStack:
+    """The three processes of namespace `/<name>`; start(), alive(), stop(), restart()."""
+
+    def __init__(self, name: str, config: StackConfig, log_dir: str | os.PathLike):
+        self.name = name
+        self.namespace = f"/{name}"
+        self.config = config
+        self.log_dir = Path(log_dir)
+        self.log_dir.mkdir(parents=True, exist_ok=True)
+        self.procs: dict[str, subprocess.Popen] = {}
+        self.starts = 0
+
+    def _command(self, node: str) -> list[str]:
+        c = self.config
+        cmd = [sys.executable, "-m", MODULES[node], "--ros-args", "-r", f"__ns:={self.namespace}",
+               "-r", f"/clock:={self.namespace}/clock"]
+        if node == "nao_sim_node":
+            params = {"floor": c.floor, "mode": "lockstep", "camera_rate": c.camera_rate,
+                      "camera_width": c.camera_width, "camera_height": c.camera_height, "report_period": 30.0,
+                      **c.sim_params}
+        else:
+            params = {"use_sim_time": True}
+            if node == "ak_motion" and c.motion_params_file:
+                cmd += ["--params-file", str(c.motion_params_file)]
+        for key, value in params.items():
+            text = ("true" if value else "false") if isinstance(value, bool) else str(value)
+            cmd += ["-p", f"{key}:={text}"]
+        return cmd
+
+    def start(self) -> None:
+        self.starts += 1
+        for node in MODULES:
+            log = open(self.log_dir / f"{self.name}_{node}.log", "a")
+            log.write(f"\n==== start {self.starts} at {time.strftime('%H:%M:%S')} ====\n")
+            log.flush()
+            self.procs[node] = subprocess.Popen(self._command(node), stdout=log, stderr=subprocess.STDOUT,
+                                                stdin=subprocess.DEVNULL, preexec_fn=_die_with_parent,
+                                                env=dict(os.environ))
+            log.close()  # the child holds its own descriptor
+
+    def dead(self) -> list[str]:
+        """Names of nodes whose process has ended."""
+        return [node for node, proc in self.procs.items() if proc.poll() is not None]
+
+    def pid(self, node: str) -> int:
+        return self.procs[node].pid
+
+    def stop(self, timeout_s: float = 5.0) -> None:
+        for proc in self.procs.values():
+            if proc.poll() is None:
+                proc.send_signal(signal.SIGINT)
+        deadline = time.monotonic() + timeout_s
+        for proc in self.procs.values():
+            try:
+                proc.wait(max(0.1, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait(5.0)
+        self.procs.clear()
+
+    def restart(self) -> None:
+        self.stop()
+        self.start()
