@@ -78,7 +78,7 @@ def test_bad_gyro_is_refused():
 
 def test_reset_while_lying_waits_until_the_robot_is_upright_again():
     detector = FallDetector()
-    assert feed(detector, [1.5] * 5)[-1]                  # lying: a fall
+    assert feed(detector, [0.1, 0.5, 1.0, 1.5, 1.5])[-1]  # falls over
     detector.reset()                                      # re-armed while still lying on the floor
     assert not any(feed(detector, [1.5] * 10))            # still lying: not a new fall
     assert not any(feed(detector, [0.1] * 5))             # put back on its feet: armed again
