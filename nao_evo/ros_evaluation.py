@@ -121,6 +121,9 @@ class _Worker(threading.Thread):
             for seed in s.try_seeds:
                 outcome = client.run_try(candidate.genome, s.target.controller, s.target.target, seed,
                                          s.try_wall_timeout_s)
+                if outcome.note and outcome.state == "done":
+                    self.pool.log(f"{self.namespace}: generation {candidate.generation} individual "
+                                  f"{candidate.index}, try seed {seed}: {outcome.note}")
                 tries.append(try_result(outcome, s.target, self.label, seed))
         except WorkerError as exc:
             if dispatches + 1 >= MAX_DISPATCHES:

@@ -84,6 +84,7 @@ class RosTrialClient:
         self._genome: dict | None = None
         self._statuses: list[dict] = []
         self._poses: dict[int, _Pose] = {}
+        self._images_seen: list[int] = []     # stamps of every image the vision node judged (seen or not)
         self.sim_reset = node.create_client(Trigger, f"{ns}/reset")
         self.sim_params = node.create_client(SetParameters, f"{ns}/nao_sim/set_parameters")
         self.motion_params = node.create_client(SetParametersAtomically, f"{ns}/ak_motion/set_parameters_atomically")
@@ -92,12 +93,18 @@ class RosTrialClient:
         node.create_subscription(DiagnosticStatus, f"{ns}/walk_status", self._on_status, RELIABLE)
         if measure == "vision":
             node.create_subscription(PoseWithCovarianceStamped, f"{ns}/robot_pose", self._on_pose, RELIABLE)
+            node.create_subscription(DiagnosticStatus, f"{ns}/vision_status", self._on_vision_status, RELIABLE)
         else:
             node.create_subscription(Odometry, f"{ns}/ground_truth", self._on_truth, RELIABLE)
 
     # ---------------------------------------------------------------- incoming
     def _on_status(self, msg: DiagnosticStatus) -> None:
         self._statuses.append({kv.key: kv.value for kv in msg.values} | {"message": msg.message})
+
+    def _on_vision_status(self, msg: DiagnosticStatus) -> None:
+        for kv in msg.values:
+            if kv.key == "stamp_ns":
+                self._images_seen.append(int(kv.value))
 
     def _store_pose(self, stamp, pose: _Pose) -> None:
         self._poses[stamp_to_ns(stamp)] = pose
@@ -111,6 +118,7 @@ class RosTrialClient:
     def _on_truth(self, msg: Odometry) -> None:
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
         self._store_pose(msg.header.stamp, _Pose(p.x, p.y, _yaw(q), None))
+        self._images_seen.append(stamp_to_ns(msg.header.stamp))
 
     # ---------------------------------------------------------------- protocol steps
     def wait_ready(self, timeout_s: float) -> None:
@@ -120,6 +128,9 @@ class RosTrialClient:
             if not client.wait_for_service(timeout_sec=max(0.1, deadline - time.monotonic())):
                 raise WorkerError(f"{self.namespace}: service {client.srv_name} not available after {timeout_s:g} s")
         self._spin_until(lambda: self.walk_pub.get_subscription_count() > 0, deadline, "ak_motion's walk_command")
+        # The reset image of the first try must not be lost to discovery: wait for the measurement to flow.
+        self._images_seen.clear()
+        self._spin_until(lambda: self._images_seen, deadline, f"a first {self.measure} measurement")
 
     def run_try(self, genome: Mapping[str, float], primitive: str, target: float, try_seed: int,
                 timeout_s: float) -> TryOutcome:
@@ -129,6 +140,7 @@ class RosTrialClient:
         self._call(self.motion_reset, Trigger.Request(), deadline)
         self._set_try_seed(try_seed, deadline)
         self._poses.clear()     # poses of this try only (stamps keep increasing across resets)
+        self._images_seen.clear()
         answer = self._call(self.sim_reset, Trigger.Request(), deadline)
         found = re.search(r"stamp_ns=(\d+)", answer.message)
         if not answer.success or not found:
@@ -143,8 +155,11 @@ class RosTrialClient:
         if status["state"] == "rejected":
             raise WorkerError(f"{self.namespace}: walk_command rejected: {status['message']}")
         end_ns = int(status["end_stamp_ns"] or status["stamp_ns"])
+        elapsed = float(status["elapsed_s"] or 0.0)
+        if status["state"] != "done":  # a fall, timeout or abort scores the worst value: nothing to measure
+            return TryOutcome(status["state"], elapsed, None, self.measure, "not measured: the walk did not finish")
         travel, note = self._measure(reset_ns, start_ns, end_ns + self.measure_delay_ns, deadline)
-        return TryOutcome(status["state"], float(status["elapsed_s"] or 0.0), travel, self.measure, note)
+        return TryOutcome(status["state"], elapsed, travel, self.measure, note)
 
     def _terminal_status(self, start_ns: int) -> dict | None:
         for st in self._statuses:
@@ -159,13 +174,17 @@ class RosTrialClient:
 
     def _measure(self, reset_ns: int, start_ns: int, after_ns: int, deadline: float):
         """Travel from the last pose before the walk started to the first one at/after after_ns."""
-        def first_after():
-            later = [s for s in self._poses if s >= after_ns]
+        def first_image_after():
+            later = [s for s in self._images_seen if s >= after_ns]
             return min(later) if later else None
-        try:
-            end_key = self._spin_until(first_after, deadline, "a pose estimate after the walk")
+        first = self._spin_until(first_image_after, deadline, "a camera image after the walk")
+        try:  # the pose of that image comes on another topic: no order between the two is guaranteed
+            self._spin_until(lambda: first in self._poses, min(deadline, time.monotonic() + 0.5), "its pose")
         except WorkerError:
-            return None, f"no {self.measure} pose after the walk"
+            pass
+        if first not in self._poses:
+            return None, f"the markers were not visible in the first image after the walk (stamp_ns={first})"
+        end_key = first
         before = [s for s in self._poses if reset_ns <= s < start_ns]
         if not before:
             return None, f"no {self.measure} pose between the reset and the walk's start"

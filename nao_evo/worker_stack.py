@@ -55,7 +55,9 @@ class WorkerStack:
         cmd = [sys.executable, "-m", MODULES[node], "--ros-args", "-r", f"__ns:={self.namespace}",
                "-r", f"/clock:={self.namespace}/clock"]
         if node == "nao_sim_node":
-            params = {"floor": c.floor, "mode": "lockstep", "camera_rate": c.camera_rate,
+            # A slow answer (a loaded machine, a new genome's preview gains) is waited for; a dead
+            # controller is noticed by the orchestrator's process check long before 5 s.
+            params = {"floor": c.floor, "mode": "lockstep", "lockstep_timeout": 5.0, "camera_rate": c.camera_rate,
                       "camera_width": c.camera_width, "camera_height": c.camera_height, "report_period": 30.0,
                       **c.sim_params}
         else:

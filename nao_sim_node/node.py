@@ -132,7 +132,7 @@ class NaoSimNode(Node):
         self.declare_parameter("mode", "lockstep", desc(
             "lockstep: advance a tick when the controller answered the last state (or after lockstep_timeout); "
             "realtime: advance with the wall clock"))
-        self.declare_parameter("lockstep_timeout", 0.5, desc(
+        self.declare_parameter("lockstep_timeout", 2.0, desc(
             "wall-clock seconds to wait for the controller's answer before advancing with the last command",
             fr=(0.001, 60.0)))
         self.declare_parameter("camera_rate", 5.0, desc(
