@@ -3,11 +3,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import yaml
-
-from ak_motion.loci import check_genome
-
-NODE_NAME = "ak_motion"
+from ak_motion.params_file import read_params
 
 
 def default_config_path() -> Path:
@@ -24,14 +20,7 @@ def default_config_path() -> Path:
 
 def load_genome(path: str | Path | None = None) -> dict[str, float | int]:
     """All 36 loci from a params file with the layout ak_motion: ros__parameters: {locus: value}."""
-    path = Path(path) if path else default_config_path()
-    with open(path) as f:
-        doc = yaml.safe_load(f)
-    try:
-        params = doc[NODE_NAME]["ros__parameters"]
-    except (KeyError, TypeError):
-        raise ValueError(f"{path}: expected '{NODE_NAME}: ros__parameters: {{locus: value}}'") from None
-    return check_genome(params)
+    return read_params(path if path else default_config_path())
 
 
 def default_genome() -> dict[str, float | int]:

@@ -15,12 +15,10 @@ import re
 import tempfile
 from typing import Mapping
 
-import yaml
-
 from ak_motion.loci import NAMES, GenomeError, check_genome
+from ak_motion.params_file import NODE_NAME, ParamsFileError, parse_params, read_params
 from nao_evo.controllers import check_controller
 
-NODE_NAME = "ak_motion"
 _NAME = re.compile(r"^[A-Za-z0-9_-]+$")
 
 
@@ -96,29 +94,14 @@ def write_entry(library: str | os.PathLike, floor: str, controller: str, genome:
 
 def read_entry(path: str | os.PathLike) -> dict[str, float | int]:
     """The validated genome of a library entry (or any ak_motion params file holding all 36 loci)."""
-    path = pathlib.Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as error:
-        raise LibraryError(f"cannot read library entry {path}: {error}") from None
-    return parse_entry(text, source=str(path))
+        return read_params(path)
+    except ParamsFileError as error:
+        raise LibraryError(str(error)) from None
 
 
 def parse_entry(text: str, source: str = "<text>") -> dict[str, float | int]:
     try:
-        document = yaml.safe_load(text)
-    except yaml.YAMLError as error:
-        raise LibraryError(f"{source} is not valid YAML: {error}") from None
-    if not isinstance(document, dict) or NODE_NAME not in document:
-        raise LibraryError(f"{source} must have a top-level '{NODE_NAME}' key")
-    node = document[NODE_NAME]
-    if not isinstance(node, dict) or not isinstance(node.get("ros__parameters"), dict):
-        raise LibraryError(f"{source} must have a '{NODE_NAME}: ros__parameters:' mapping")
-    parameters = node["ros__parameters"]
-    unknown = sorted(str(k) for k in parameters if k not in NAMES)
-    if unknown:
-        raise LibraryError(f"{source} has unknown parameters: {', '.join(unknown)}")
-    try:
-        return check_genome(parameters)
-    except GenomeError as error:
-        raise LibraryError(f"{source}: {error}") from None
+        return parse_params(text, source)
+    except ParamsFileError as error:
+        raise LibraryError(str(error)) from None

@@ -52,7 +52,7 @@ def test_malformed_entries_raise_errors_naming_the_problem(tmp_path):
         parse_entry(good.replace("pArmsEnable: ", "pArmsEnable: yes #"))
     with pytest.raises(LibraryError, match="unknown parameters: Speed"):
         parse_entry(good + "    Speed: 1.0\n")
-    with pytest.raises(LibraryError, match="cannot read library entry"):
+    with pytest.raises(LibraryError, match="cannot read params file"):
         read_entry(tmp_path / "nothing.yaml")
 
 
