@@ -12,6 +12,7 @@ Live view: `generation_stats` (diagnostic_msgs/DiagnosticStatus, one per generat
 from __future__ import annotations
 
 import os
+import re
 import sys
 import time
 from pathlib import Path
@@ -21,7 +22,8 @@ from rcl_interfaces.msg import Parameter, ParameterDescriptor, ParameterEvent, P
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from ak_motion.default_genome import default_genome
+from ak_motion.default_genome import default_config_path
+from ak_motion.params_file import ParamsFileError, read_params
 from ak_motion.footsteps import planned_duration
 from nao_evo.algorithm import Candidate, GenerationRecord
 from nao_evo.controllers import CONTROLLERS
@@ -41,7 +43,7 @@ LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, history=Hi
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
 STATS_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
                        durability=DurabilityPolicy.TRANSIENT_LOCAL)
-SEED_DEFAULT = ("preset", "yes", "no")
+INITIAL_POPULATIONS = ("preset", "random", "with_default")
 
 
 class GaOrchestratorNode(Node):
@@ -60,15 +62,23 @@ class GaOrchestratorNode(Node):
                                                   type=ParameterType.PARAMETER_STRING_ARRAY))
         self.declare_parameter("measure", "vision", d(description="vision (ak_vision, the fitness of the paper) or "
                                                                   "ground_truth (simulator diagnostic)"))
-        self.declare_parameter("seed_default", "preset", d(description=(
-            "put the default set into generation 0: preset (quick: yes, paper: no), yes, no")))
+        self.declare_parameter("initial_population", "preset", d(description=(
+            "generation 0: random (Algorithm 1's randomPopulation), with_default (the default set plus random "
+            "ones), or preset (quick: with_default, paper: random)")))
         self.declare_parameter("camera_rate", 1.0, d(description="lab camera Hz (sim time) of started stacks"))
         self.declare_parameter("camera_width", 320, d(description="lab camera width of started stacks [px]"))
         self.declare_parameter("camera_height", 240, d(description="lab camera height of started stacks [px]"))
         self.declare_parameter("log_dir", "", d(description="worker stack logs; default <db without .sqlite>_logs"))
+        self.declare_parameter("stack_prefix", "w", d(description="started stacks are namespaces /<prefix>0, /<prefix>1, ..."))
+        self.declare_parameter("default_set", "", d(description=(
+            "ak_motion params file of the baseline (the manufacturer default); default config/ak_motion_default.yaml")))
+        for name, text in (("mu", "parents (Table 2: 15)"), ("lam", "offspring per generation (Table 2: 150)"),
+                           ("omega", "generations (Table 2: 20)"), ("tries", "tries per individual, m (paper: 3)")):
+            self.declare_parameter(name, 0, d(description=f"{text}; 0 = the preset's"))
         self.p = {name: self.get_parameter(name).value for name in (
             "controller", "floor", "workers", "seed", "preset", "db", "library", "report_dir", "attach", "measure",
-            "seed_default", "camera_rate", "camera_width", "camera_height", "log_dir")}
+            "initial_population", "camera_rate", "camera_width", "camera_height", "log_dir", "stack_prefix", "default_set",
+            "mu", "lam", "omega", "tries")}
         self.p["attach"] = [ns for ns in self.p["attach"] if ns]
         self._check()
         stem = f"runs/{self.p['controller']}_{self.p['floor']}_{self.p['preset']}_{self.p['seed']}"
@@ -85,23 +95,40 @@ class GaOrchestratorNode(Node):
     def _check(self) -> None:
         p = self.p
         for key, valid in (("controller", CONTROLLERS), ("floor", floor_names()), ("preset", tuple(PRESETS)),
-                           ("measure", MEASURES), ("seed_default", SEED_DEFAULT)):
+                           ("measure", MEASURES), ("initial_population", INITIAL_POPULATIONS)):
             if p[key] not in valid:
                 raise ConfigError(f"{key}: unknown {p[key]!r}; valid values: {', '.join(valid)}")
         if p["seed"] < 0:
             raise ConfigError(f"seed: must be an integer >= 0, got {p['seed']}")
         if p["workers"] < 0 or (p["workers"] == 0 and not p["attach"]):
             raise ConfigError(f"workers: must be >= 1 (or 0 with attach), got {p['workers']}")
+        for key in ("mu", "lam", "omega", "tries"):
+            if p[key] < 0:
+                raise ConfigError(f"{key}: must be >= 1, or 0 for the preset's, got {p[key]}")
+        if not re.fullmatch(r"[A-Za-z][A-Za-z0-9_]*", p["stack_prefix"]):
+            raise ConfigError(f"stack_prefix: must be a ROS name (letters, digits, _), got {p['stack_prefix']!r}")
+        try:
+            self.default_set = read_params(p["default_set"] or default_config_path())
+        except ParamsFileError as exc:
+            raise ConfigError(f"default_set: {exc}") from None
 
     # ---------------------------------------------------------------- the run
     def run_config(self) -> RunConfig:
         p = self.p
-        seed_default = {"preset": p["preset"] == "quick", "yes": True, "no": False}[p["seed_default"]]
-        initial = [default_genome()] if seed_default else []
-        return RunConfig.create(p["preset"], p["controller"], p["floor"], p["seed"], initial_genomes=initial)
+        seed_default = {"preset": p["preset"] == "quick", "with_default": True,
+                        "random": False}[p["initial_population"]]
+        initial = [self.default_set] if seed_default else []
+        ga = {k: p[k] for k in ("mu", "lam", "omega") if p[k]}
+        trials = {"tries": p["tries"]} if p["tries"] else {}
+        try:
+            return RunConfig.create(p["preset"], p["controller"], p["floor"], p["seed"], initial_genomes=initial,
+                                    ga_overrides=ga, trial_overrides=trials)
+        except ValueError as exc:
+            raise ConfigError(str(exc)) from None
 
     def run(self, executor) -> None:
         try:
+            self.config = self.run_config()
             self._run()
         except (EvaluationAborted, RunDBError) as exc:
             self.get_logger().fatal(f"run aborted: {exc}; the database keeps every finished evaluation, "
@@ -109,7 +136,7 @@ class GaOrchestratorNode(Node):
             raise SystemExit(1) from None
 
     def _run(self) -> None:
-        config = self.config = self.run_config()
+        config = self.config
         self.db_path.parent.mkdir(parents=True, exist_ok=True)
         try:
             db = RunDB.open(self.db_path, config)
@@ -125,7 +152,7 @@ class GaOrchestratorNode(Node):
         self.total = config.ga.mu + config.ga.omega * config.ga.lam
         self.individuals_done = 0
         settings = EvaluationSettings(target, plan.seeds, config.trials.timeout_s, measure=self.p["measure"])
-        stacks = [WorkerStack(f"w{i}", StackConfig(floor=config.floor, camera_rate=self.p["camera_rate"],
+        stacks = [WorkerStack(f"{self.p['stack_prefix']}{i}", StackConfig(floor=config.floor, camera_rate=self.p["camera_rate"],
                                                    camera_width=self.p["camera_width"],
                                                    camera_height=self.p["camera_height"]), self.log_dir)
                   for i in range(0 if self.p["attach"] else self.p["workers"])]
@@ -135,8 +162,8 @@ class GaOrchestratorNode(Node):
         with db, RosEvaluationPool(settings, stacks, self.p["attach"], record=self._record(db), log=self.say,
                                    progress=self._progress) as pool:
             if db.baseline() is None:
-                baseline = pool([Candidate(-1, 0, default_genome())])[0]
-                db.record_baseline("default", default_genome(), baseline)
+                baseline = pool([Candidate(-1, 0, self.default_set)])[0]
+                db.record_baseline("default", self.default_set, baseline)
             self.say(f"default set: fitness {db.baseline().evaluation.fitness:.3f}")
             viable = duration_viability(planned_duration, target, config.trials.timeout_s)
             result = run_evolution(config, pool, db=db, viable=viable, on_generation=self._on_generation)
