@@ -38,7 +38,6 @@ LOCKSTEP_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, histo
 SENSOR_QOS = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
 STATUS_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
 SERVICE_EVERY = 5           # ticks between executor passes (~0.2 ms each) while states stream in
-IMU_WAIT_S = 0.02           # wall s to wait for the imu of a tick whose joint_states came first
 STATUS_PERIOD_S = 0.5       # sim s between status messages while walking
 
 
@@ -48,6 +47,12 @@ class AkMotionNode(Node):
         defaults = default_genome()
         for locus in LOCI:
             self.declare_parameter(locus.name, defaults[locus.name], _descriptor(locus))
+        self.declare_parameter("imu_wait", 1.0, ParameterDescriptor(
+            description=("wall seconds to wait for the imu message of a joint state's stamp before answering with "
+                         "the newest imu instead (counted); the sim publishes both each tick, so under lock-step "
+                         "the answer then depends only on the stamp's own readings (deterministic)"),
+            floating_point_range=[FloatingPointRange(from_value=0.0, to_value=10.0, step=0.0)]))
+        self.imu_misses = 0
         self.declare_parameter("walk_timeout", 20.0, ParameterDescriptor(
             description="seconds (node clock, sim time in simulation) a walk may take before it ends as timeout",
             floating_point_range=[FloatingPointRange(from_value=0.1, to_value=600.0, step=0.0)]))
@@ -155,15 +160,18 @@ class AkMotionNode(Node):
             return False
         imu = self.imu_by_stamp.get(stamp_ns)
         if imu is None:
-            deadline = time.monotonic() + IMU_WAIT_S
+            deadline = time.monotonic() + self.get_parameter("imu_wait").value
             while imu is None and time.monotonic() < deadline:
                 self.imu.wait(deadline - time.monotonic())
                 self.imu.poll()
                 imu = self.imu_by_stamp.get(stamp_ns)
-            if imu is None:  # a bridge without an IMU at this rate: use the newest one
+            if imu is None:  # a bridge whose IMU is not stamped like its joint states: use the newest one
                 imu = self.imu_by_stamp[max(self.imu_by_stamp)] if self.imu_by_stamp else None
                 if imu is None:
                     return False
+                self.imu_misses += 1
+                self.get_logger().warn(f"no imu stamped like joint_states ({self.imu_misses} so far): answering "
+                                       f"with the newest imu", throttle_duration_sec=10.0)
         self.tick_stamp_ns = stamp_ns
         if len(joints.position) != NUM_JOINTS or list(joints.name) != self.command_msg.name:
             joints = _reorder(joints)
@@ -223,9 +231,12 @@ class AkMotionNode(Node):
             if self.joint_states.wait(0.05):
                 self.joint_states.poll()
                 self.imu.poll()
-                if self.try_tick() and self.ticks % SERVICE_EVERY:
-                    continue
+            if self.try_tick() and self.ticks % SERVICE_EVERY:
+                continue
             executor.spin_once(timeout_sec=0.0)
+            # The executor pass may have taken the newest state through the callback: answer it now,
+            # or nothing would wake the wait above until the sim's lock-step timeout.
+            self.try_tick()
 
 
 def primitive_from_goal(msg: PoseStamped) -> tuple[str, float]:

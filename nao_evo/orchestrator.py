@@ -169,8 +169,9 @@ class GaOrchestratorNode(Node):
             result = run_evolution(config, pool, db=db, viable=viable, on_generation=self._on_generation)
             library_file = publish_best(db, self.p["library"])
             report = render_report(self.db_path, self.report_dir)
-            self.say(f"finished after {result.generations} generations ({result.stop_reason}): best fitness "
-                     f"{result.best.fitness:.3f}, default {db.baseline().evaluation.fitness:.3f}")
+            self.say(f"finished after {result.generations} generations ({result.stop_reason}), "
+                     f"{self.evaluations} evaluations in this session: best fitness {result.best.fitness:.3f}, "
+                     f"default {db.baseline().evaluation.fitness:.3f}")
             print(summary_markdown(db).split("## Evolved best against the default set", 1)[-1].strip(), flush=True)
         self.say(f"library entry: {library_file}")
         self.say(f"report: {report.summary} with {report.figure3.name}, {report.figure4.name} in {self.report_dir}")
