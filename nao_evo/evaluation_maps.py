@@ -28,3 +28,30 @@ def sequential_map(evaluate_one: Callable[[Candidate], Evaluation],
         return results
 
     return evaluate_map
+
+
+def genome_key(genome) -> tuple:
+    """Hashable identity of a genome dict (exact values: a clone has the very same floats)."""
+    return tuple(sorted((name, float(value)) for name, value in genome.items()))
+
+
+def reusing_map(evaluate_map: EvaluateMap, known: dict[tuple, Evaluation]) -> EvaluateMap:
+    """Evaluate each distinct genome once: a clone (crossover of twins, an unmutated copy) gets the
+    evaluation its genome already has in `known` (filled as evaluations come in).
+
+    Exact only where evaluation is a function of the genome: in the deterministic lock-step simulation
+    on the run's fixed try seeds. On a real robot every try differs, so re-evaluate instead (the
+    orchestrator turns this off for attached stacks)."""
+
+    def evaluate(candidates: Sequence[Candidate]) -> list[Evaluation]:
+        fresh: dict[tuple, Candidate] = {}
+        for c in candidates:
+            key = genome_key(c.genome)
+            if key not in known and key not in fresh:
+                fresh[key] = c
+        if fresh:
+            for key, evaluation in zip(fresh, evaluate_map(list(fresh.values()))):
+                known[key] = evaluation
+        return [known[genome_key(c.genome)] for c in candidates]
+
+    return evaluate

@@ -27,6 +27,7 @@ from ak_motion.params_file import ParamsFileError, read_params
 from ak_motion.footsteps import planned_duration
 from nao_evo.algorithm import Candidate, GenerationRecord
 from nao_evo.controllers import CONTROLLERS
+from nao_evo.evaluation_maps import genome_key, reusing_map
 from nao_evo.presets import PRESETS
 from nao_evo.report import render_report, summary_markdown
 from nao_evo.ros_evaluation import EvaluationAborted, EvaluationSettings, RosEvaluationPool
@@ -72,13 +73,16 @@ class GaOrchestratorNode(Node):
         self.declare_parameter("stack_prefix", "w", d(description="started stacks are namespaces /<prefix>0, /<prefix>1, ..."))
         self.declare_parameter("default_set", "", d(description=(
             "ak_motion params file of the baseline (the manufacturer default); default config/ak_motion_default.yaml")))
+        self.declare_parameter("reuse_evaluations", True, d(description=(
+            "evaluate each distinct genome once (exact in the deterministic lock-step simulation on fixed try "
+            "seeds); never with attached stacks, where every try is a new measurement")))
         for name, text in (("mu", "parents (Table 2: 15)"), ("lam", "offspring per generation (Table 2: 150)"),
                            ("omega", "generations (Table 2: 20)"), ("tries", "tries per individual, m (paper: 3)")):
             self.declare_parameter(name, 0, d(description=f"{text}; 0 = the preset's"))
         self.p = {name: self.get_parameter(name).value for name in (
             "controller", "floor", "workers", "seed", "preset", "db", "library", "report_dir", "attach", "measure",
             "initial_population", "camera_rate", "camera_width", "camera_height", "log_dir", "stack_prefix", "default_set",
-            "mu", "lam", "omega", "tries")}
+            "mu", "lam", "omega", "tries", "reuse_evaluations")}
         self.p["attach"] = [ns for ns in self.p["attach"] if ns]
         self._check()
         stem = f"runs/{self.p['controller']}_{self.p['floor']}_{self.p['preset']}_{self.p['seed']}"
@@ -166,7 +170,12 @@ class GaOrchestratorNode(Node):
                 db.record_baseline("default", self.default_set, baseline)
             self.say(f"default set: fitness {db.baseline().evaluation.fitness:.3f}")
             viable = duration_viability(planned_duration, target, config.trials.timeout_s)
-            result = run_evolution(config, pool, db=db, viable=viable, on_generation=self._on_generation)
+            evaluate_map = pool
+            if self.p["reuse_evaluations"] and not self.p["attach"]:
+                known = {genome_key(config.genome_space.to_dict(i.genome)): i.evaluation for i in db.individuals()}
+                known[genome_key(db.baseline().genome)] = db.baseline().evaluation
+                evaluate_map = reusing_map(pool, known)
+            result = run_evolution(config, evaluate_map, db=db, viable=viable, on_generation=self._on_generation)
             library_file = publish_best(db, self.p["library"])
             report = render_report(self.db_path, self.report_dir)
             self.say(f"finished after {result.generations} generations ({result.stop_reason}), "

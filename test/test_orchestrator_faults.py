@@ -67,6 +67,13 @@ def best_genome(db: Path) -> dict:
     return {"genome": json.loads(genome), "fitness": fitness}
 
 
+def distinct_genomes(db: Path) -> int:
+    """Distinct genomes evaluated in the run (the default set's baseline included): clones are
+    evaluated once, as the lock-step simulation is deterministic."""
+    return rows(db, "SELECT COUNT(DISTINCT genome) FROM (SELECT genome FROM individuals "
+                    "UNION ALL SELECT genome FROM baseline)")[0][0]
+
+
 def pids(pattern: str) -> list[int]:
     out = subprocess.run(["pgrep", "-f", pattern], capture_output=True, text=True)
     return [int(p) for p in out.stdout.split()]
@@ -87,7 +94,7 @@ def reference(tmp_path_factory) -> dict:
     db = run_dir / "run.sqlite"
     assert_complete(db)
     assert (run_dir / "library" / "carpet" / "walk_forward.yaml").is_file()
-    assert re.search(rf"{INDIVIDUALS + 1} evaluations in this session", log), log  # + the default set
+    assert re.search(rf" {distinct_genomes(db)} evaluations in this session", log), log
     return best_genome(db)
 
 
@@ -102,8 +109,8 @@ def test_a_killed_worker_node_is_restarted_and_nothing_is_lost_or_counted_twice(
     log = finish(proc, tmp_path)
     assert "restarting the stack" in log and "/fkw0" in log
     assert_complete(db)
-    # Each individual was evaluated once: the count of recorded evaluations is exact.
-    assert re.search(rf"{INDIVIDUALS + 1} evaluations in this session", log), log
+    # Each genome was evaluated once: the re-dispatched individual was not counted twice.
+    assert re.search(rf" {distinct_genomes(db)} evaluations in this session", log), log
     assert best_genome(db) == reference  # a restarted stack gives the same deterministic tries
 
 
@@ -117,10 +124,10 @@ def test_a_killed_orchestrator_resumes_to_the_same_best_genome(tmp_path, referen
     proc.wait(10)
     # Its worker processes die with it (PR_SET_PDEATHSIG), nothing runs on headless.
     wait_for(lambda: not pids(r"__ns:=/fko[0-9]"), 30, "the killed run's stack processes to end")
-    done_before = rows(db, "SELECT COUNT(*) FROM individuals")[0][0]
+    done_before = distinct_genomes(db)
     log = finish(start(tmp_path, "fko"), tmp_path)
     assert "resuming after generation" in log
     assert_complete(db)
-    # Only what was missing was evaluated again (plus nothing for the recorded default set).
-    assert re.search(rf"{INDIVIDUALS - done_before} evaluations in this session", log), log
+    # Only what was missing was evaluated (the default set's recorded baseline is not run again).
+    assert re.search(rf" {distinct_genomes(db) - done_before} evaluations in this session", log), log
     assert best_genome(db) == reference
