@@ -67,7 +67,7 @@ class RosTrialClient:
     """Runs tries on the worker stack under `namespace` ("" for the root namespace)."""
 
     def __init__(self, node: Node, executor: SingleThreadedExecutor, namespace: str = "",
-                 measure: str = "vision", settle_s: float = 1.0, measure_delay_s: float = 0.6,
+                 measure: str = "vision", settle_s: float = 0.5, measure_delay_s: float = 0.4,
                  hat_offset: tuple[float, float] = (SIM_HAT_FORWARD_OFFSET, 0.0),
                  health_check=None):
         """health_check: optional callable returning a reason (str) when the stack is known dead; it is
