@@ -121,6 +121,9 @@ class AkVisionNode(Node):
         if self.tracker is None:
             self.tracker = self._new_tracker()
         rgb = _rgb(msg)
+        if not isinstance(rgb, str) and rgb.shape[:2] != (self.intrinsics.height, self.intrinsics.width):
+            rgb = (f"image {msg.width}x{msg.height} does not match camera_info "
+                   f"{self.intrinsics.width}x{self.intrinsics.height}")
         if isinstance(rgb, str):
             self._status(msg, "bad_image", rgb, DiagnosticStatus.ERROR, t0)
             return

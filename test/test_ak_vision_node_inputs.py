@@ -361,11 +361,8 @@ def test_set_reference_then_travel_of_a_known_displacement(vision):
     assert key not in vision.travel
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "defect in ak_vision/node.py _on_image: an image whose size differs from camera_info reaches "
-    "estimate(), whose ValueError escapes the callback and kills the node"))
 def test_image_of_another_size_than_camera_info_is_bad_image(vision, tmp_path):
-    # Its own ak_vision process (today this input ends it); `vision` only for the rclpy context.
+    # Its own ak_vision process (this input once ended it); `vision` only for the rclpy context.
     ns = "/vi_size"
     proc = NodeProcess("ak_vision", log_dir=tmp_path, namespace=ns)
     node = rclpy.create_node("vision_size_test")
