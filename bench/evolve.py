@@ -12,20 +12,10 @@ paper took 32 h 36 min for Walk Forward).
 from __future__ import annotations
 
 import argparse
-import os
-import sys
-import tempfile
 import time
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
-_tmp = tempfile.mkdtemp(prefix="nao_evo_bench_evolve_")
-os.environ.setdefault("ROS_DOMAIN_ID", str(150 + os.getpid() % 50))
-os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-os.environ.setdefault("ROS_HOME", _tmp)
-os.environ.setdefault("ROS_LOG_DIR", os.path.join(_tmp, "log"))
-os.environ["PYTHONPATH"] = os.pathsep.join(filter(None, [str(REPO), os.environ.get("PYTHONPATH")]))
+import bench_env  # (source tree on the path, isolated ROS graph)
 
 import numpy as np  # noqa: E402
 import rclpy  # noqa: E402
@@ -82,7 +72,7 @@ def main() -> None:
     settings = EvaluationSettings(target, TryPlan.for_run(args.seed, paper.trials.tries).seeds,
                                   paper.trials.timeout_s)
     genomes = batch(args.controller, args.individuals, args.seed)
-    log_dir = Path(_tmp) / "logs"
+    log_dir = Path(bench_env.TMP) / "logs"
     rclpy.init()
     try:
         one, _ = evaluations_per_hour(1, genomes, settings, args.floor, log_dir)

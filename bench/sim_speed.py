@@ -10,22 +10,12 @@ real-time factor of each.
 from __future__ import annotations
 
 import argparse
-import os
 import statistics
-import sys
 import tempfile
 import time
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
-sys.path[:0] = [str(REPO), str(REPO / "test")]
-_tmp = tempfile.mkdtemp(prefix="nao_evo_bench_")
-os.environ.setdefault("ROS_DOMAIN_ID", str(150 + os.getpid() % 50))
-os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-os.environ.setdefault("ROS_HOME", _tmp)
-os.environ.setdefault("ROS_LOG_DIR", os.path.join(_tmp, "log"))
-os.environ.setdefault("OMP_NUM_THREADS", "1")
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+import bench_env  # noqa: F401  (source tree on the path, isolated ROS graph)
 
 import numpy as np  # noqa: E402
 
