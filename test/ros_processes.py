@@ -74,3 +74,26 @@ def spin_until(node, predicate, timeout: float) -> bool:
         if predicate():
             return True
     return predicate()
+
+
+def start_walk_stack(log_dir: Path, namespace: str = "/a0", sim_params: dict = None,
+                     motion_params: dict = None) -> tuple[NodeProcess, NodeProcess]:
+    """One worker stack without vision: nao_sim_node (lock-step, camera off, no reports unless asked)
+    and ak_motion on the sim's clock, both in `namespace` with `/clock` remapped into it."""
+    clock = {"/clock": f"{namespace}/clock"}
+    sim = NodeProcess("nao_sim_node", log_dir=log_dir, namespace=namespace, remaps=clock,
+                      params={"mode": "lockstep", "camera_rate": 0.0, "report_period": 0.0, **(sim_params or {})})
+    motion = NodeProcess("ak_motion", log_dir=log_dir, namespace=namespace, remaps=clock,
+                         params={"use_sim_time": True, **(motion_params or {})})
+    return sim, motion
+
+
+def spin_executor_until(executor, predicate, timeout: float):
+    """Like spin_until, for a node that lives in its own executor (e.g. one a RosTrialClient spins):
+    spin that executor until predicate() is truthy; return its last value."""
+    deadline = time.monotonic() + timeout
+    while True:
+        result = predicate()
+        if result or time.monotonic() >= deadline:
+            return result
+        executor.spin_once(timeout_sec=min(0.05, max(0.0, deadline - time.monotonic())))
