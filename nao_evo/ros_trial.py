@@ -39,6 +39,7 @@ from nao_sim_node.lockstep_io import ns_to_stamp, stamp_to_ns
 
 TERMINAL = ("done", "fallen", "timeout", "aborted")
 MEASURES = ("vision", "ground_truth")
+START_ATTEMPTS = 3          # resets tried when the walk command arrived after its start stamp
 RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
 
 
@@ -67,7 +68,7 @@ class RosTrialClient:
     """Runs tries on the worker stack under `namespace` ("" for the root namespace)."""
 
     def __init__(self, node: Node, executor: SingleThreadedExecutor, namespace: str = "",
-                 measure: str = "vision", settle_s: float = 0.5, measure_delay_s: float = 0.4,
+                 measure: str = "vision", settle_s: float = 1.0, measure_delay_s: float = 0.4,
                  hat_offset: tuple[float, float] = (SIM_HAT_FORWARD_OFFSET, 0.0),
                  health_check=None):
         """health_check: optional callable returning a reason (str) when the stack is known dead; it is
@@ -137,8 +138,24 @@ class RosTrialClient:
         """One try; raises WorkerError if the stack breaks the protocol within timeout_s wall seconds."""
         deadline = time.monotonic() + timeout_s
         self._set_genome(genome, deadline)
-        self._call(self.motion_reset, Trigger.Request(), deadline)
         self._set_try_seed(try_seed, deadline)
+        for attempt in range(START_ATTEMPTS):
+            reset_ns, start_ns, status = self._reset_and_walk(primitive, target, deadline)
+            if status["state"] != "rejected":
+                break
+            if "has passed" not in status["message"] or attempt + 1 == START_ATTEMPTS:
+                raise WorkerError(f"{self.namespace}: walk_command rejected: {status['message']}")
+            # The sim outran the command (a loaded machine): the same reset and settle again, so the
+            # try stays what it would have been.
+        end_ns = int(status["end_stamp_ns"] or status["stamp_ns"])
+        elapsed = float(status["elapsed_s"] or 0.0)
+        if status["state"] != "done":  # a fall, timeout or abort scores the worst value: nothing to measure
+            return TryOutcome(status["state"], elapsed, None, self.measure, "not measured: the walk did not finish")
+        travel, note = self._measure(reset_ns, start_ns, end_ns + self.measure_delay_ns, deadline)
+        return TryOutcome(status["state"], elapsed, travel, self.measure, note)
+
+    def _reset_and_walk(self, primitive: str, target: float, deadline: float) -> tuple[int, int, dict]:
+        self._call(self.motion_reset, Trigger.Request(), deadline)
         self._poses.clear()     # poses of this try only (stamps keep increasing across resets)
         self._images_seen.clear()
         answer = self._call(self.sim_reset, Trigger.Request(), deadline)
@@ -152,14 +169,7 @@ class RosTrialClient:
         ns_to_stamp(start_ns, goal.header.stamp)
         self.walk_pub.publish(goal)
         status = self._spin_until(lambda: self._terminal_status(start_ns), deadline, "the walk's end")
-        if status["state"] == "rejected":
-            raise WorkerError(f"{self.namespace}: walk_command rejected: {status['message']}")
-        end_ns = int(status["end_stamp_ns"] or status["stamp_ns"])
-        elapsed = float(status["elapsed_s"] or 0.0)
-        if status["state"] != "done":  # a fall, timeout or abort scores the worst value: nothing to measure
-            return TryOutcome(status["state"], elapsed, None, self.measure, "not measured: the walk did not finish")
-        travel, note = self._measure(reset_ns, start_ns, end_ns + self.measure_delay_ns, deadline)
-        return TryOutcome(status["state"], elapsed, travel, self.measure, note)
+        return reset_ns, start_ns, status
 
     def _terminal_status(self, start_ns: int) -> dict | None:
         for st in self._statuses:
