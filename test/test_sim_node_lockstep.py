@@ -34,15 +34,23 @@ class ScriptedController:
     def __init__(self, node):
         self.node = node
         self.reset_ns: int | None = None
-        self.states: dict[int, list[float]] = {}
+        self.by_stamp: dict[int, list[float]] = {}   # every state since the reset was asked for
         self.pub = node.create_publisher(JointState, "/d0/joint_commands", 10)
         self.sub = node.create_subscription(JointState, "/d0/joint_states", self.on_state, 10)
 
+    def states(self) -> dict[int, list[float]]:
+        """Tick index since the reset -> positions and velocities, for the first TICKS ticks."""
+        if self.reset_ns is None:
+            return {}
+        return {(ns - self.reset_ns) // TICK_NS: v for ns, v in self.by_stamp.items()
+                if ns >= self.reset_ns and (ns - self.reset_ns) // TICK_NS < TICKS}
+
     def on_state(self, msg: JointState) -> None:
         ns = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
+        # The first state after the reset may come before the reset's answer: keep them all by stamp.
+        self.by_stamp[ns] = list(msg.position) + list(msg.velocity)
         k = None if self.reset_ns is None or ns < self.reset_ns else (ns - self.reset_ns) // TICK_NS
-        if k is not None and k < TICKS:
-            self.states[k] = list(msg.position) + list(msg.velocity)
+        # (Before the reset's answer only its first state can come: scripted(0) is StandInit too.)
         cmd = JointState(name=list(JOINT_NAMES), position=scripted(k or 0) if k is not None else
                          list(STAND_INIT_POSITIONS), effort=[1.0] * len(JOINT_NAMES))
         cmd.header.stamp = msg.header.stamp
@@ -57,14 +65,14 @@ def _run(node, controller, try_seed: int) -> dict[int, list[float]]:
     assert spin_until(node, fut.done, 20.0) and fut.result().results[0].successful
     reset = node.create_client(Trigger, "/d0/reset")
     assert reset.wait_for_service(timeout_sec=20.0)
-    controller.reset_ns, controller.states = None, {}
+    controller.reset_ns, controller.by_stamp = None, {}
     fut = reset.call_async(Trigger.Request())
     assert spin_until(node, fut.done, 20.0) and fut.result().success
     controller.reset_ns = int(re.search(r"stamp_ns=(\d+)", fut.result().message).group(1))
-    assert spin_until(node, lambda: len(controller.states) >= TICKS, 60.0), len(controller.states)
+    assert spin_until(node, lambda: len(controller.states()) >= TICKS, 60.0), len(controller.states())
     node.destroy_client(setp)
     node.destroy_client(reset)
-    return dict(controller.states)
+    return controller.states()
 
 
 @pytest.fixture(scope="module")
