@@ -214,12 +214,16 @@ class NaoSimNode(Node):
 
     # ---------------------------------------------------------------- tick loop
     world_ticks = 0
+    state_heard = False
 
     def sim_ns(self) -> int:
         return self.clock_base_ns + self.world_ticks * self.tick_ns
 
     def publish_state(self) -> int:
         stamp_ns = self.sim_ns()
+        # Start-up: a state published before the controller's subscriptions matched is lost (volatile
+        # durability), and waiting for its answer would only end in a lock-step timeout.
+        self.state_heard = self.pub_joints.get_subscription_count() > 0
         want_truth = self.pub_truth.get_subscription_count() > 0
         self.msgs.fill(stamp_ns, self.world.sensors(), self.world.ground_truth() if want_truth else None)
         self.pub_clock.publish(self.msgs.clock)
@@ -246,7 +250,7 @@ class NaoSimNode(Node):
 
     def await_command(self, stamp_ns: int, tick_deadline: float) -> None:
         """Lock-step: wait for the answer to `stamp_ns`; realtime (or no controller): pace by the wall clock."""
-        if self.mode == "lockstep" and self.commands.publisher_count() > 0:
+        if self.mode == "lockstep" and self.state_heard and self.commands.publisher_count() > 0:
             timeout = self.get_parameter("lockstep_timeout").value
             if wait_until(lambda: self.answered_stamp_ns == stamp_ns, self.commands, timeout, time.monotonic):
                 self.counters.answered += 1
@@ -257,7 +261,8 @@ class NaoSimNode(Node):
                     f"advancing with the last command ({self.counters.lockstep_timeouts} so far)",
                     throttle_duration_sec=5.0)
             return
-        # Realtime, or lock-step without any controller: never burn a core; take commands as they come.
+        # Realtime, lock-step without any controller, or a controller whose state subscriptions have not
+        # matched yet (start-up): never burn a core; take commands as they come.
         while True:
             self.commands.poll()
             remaining = tick_deadline - time.monotonic()
