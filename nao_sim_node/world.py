@@ -58,9 +58,14 @@ class NaoWorld:
     def __init__(self, floor: str = "carpet", friction: float | None = None, seed: int = 0,
                  physics_rate: float = 200.0, control_rate: float = 50.0,
                  variation: TryVariation | None = None, camera: CameraModel = LAB_CAMERA,
-                 urdf_path: str | Path | None = None, self_collision: bool = True) -> None:
+                 urdf_path: str | Path | None = None, self_collision: bool = True,
+                 solver_iterations: int = SOLVER_ITERATIONS) -> None:
         if not (physics_rate > 0 and control_rate > 0 and physics_rate >= control_rate):
             raise ValueError(f"need physics_rate >= control_rate > 0, got {physics_rate}, {control_rate}")
+        if isinstance(solver_iterations, bool) or not isinstance(solver_iterations, (int, np.integer)) \
+                or solver_iterations < 1:
+            raise ValueError(f"solver_iterations must be an integer >= 1, got {solver_iterations!r}")
+        self.solver_iterations = int(solver_iterations)      # Bullet's solver iterations per physics step
         self.material: FloorMaterial = floor_material(floor, friction)
         self.substeps = max(1, round(physics_rate / control_rate))
         self.physics_dt = 1.0 / physics_rate
@@ -80,7 +85,7 @@ class NaoWorld:
     def _build(self) -> None:
         c = self._client
         pb.setGravity(0.0, 0.0, -GRAVITY, physicsClientId=c)
-        pb.setPhysicsEngineParameter(fixedTimeStep=self.physics_dt, numSolverIterations=SOLVER_ITERATIONS,
+        pb.setPhysicsEngineParameter(fixedTimeStep=self.physics_dt, numSolverIterations=self.solver_iterations,
                                      numSubSteps=0, deterministicOverlappingPairs=1, physicsClientId=c)
         plane = pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=c)
         look = pb.createVisualShape(pb.GEOM_BOX, halfExtents=[FLOOR_HALF_EXTENT, FLOOR_HALF_EXTENT, 0.001],
