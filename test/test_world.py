@@ -257,3 +257,11 @@ def test_hat_markers_appear_where_projected(world):
         assert count > 100
         assert np.abs(found - expected).max() < 0.3
     assert image[5, 5].tolist() == [127, 127, 127]             # plain grey floor
+
+
+def test_solver_iterations_is_a_checked_setting():
+    with NaoWorld(solver_iterations=20) as w:
+        assert pb.getPhysicsEngineParameters(physicsClientId=w.client_id)["numSolverIterations"] == 20
+    for bad in (0, True, 2.5):
+        with pytest.raises(ValueError, match="solver_iterations"):
+            NaoWorld(solver_iterations=bad)
