@@ -78,7 +78,9 @@ class NaoSimNode(Node):
         self.pub_clock = self.create_publisher(Clock, "/clock", LOCKSTEP_QOS)
         self.pub_joints = self.create_publisher(JointState, "joint_states", LOCKSTEP_QOS)
         self.pub_imu = self.create_publisher(Imu, "imu", LOCKSTEP_QOS)
-        self.pub_truth = self.create_publisher(Odometry, "ground_truth", 10)
+        # Deep: in lock-step the sim outruns a slow subscriber (50 messages per sim second), and a
+        # keep-last writer would overwrite samples a reliable reader has not taken yet.
+        self.pub_truth = self.create_publisher(Odometry, "ground_truth", 200)
         # Reliable (a best-effort subscriber, as camera drivers' users have, matches it too): in lock-step the
         # sim outruns the wall clock and a dropped frame would cost a trial its distance measurement.
         self.pub_image = self.create_publisher(Image, "camera/image_raw", CAMERA_QOS)
