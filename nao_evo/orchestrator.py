@@ -31,7 +31,7 @@ from nao_evo.evaluation_maps import genome_key, reusing_map
 from nao_evo.presets import PRESETS
 from nao_evo.report import render_report, summary_markdown
 from nao_evo.ros_evaluation import EvaluationAborted, EvaluationSettings, RosEvaluationPool
-from nao_evo.ros_trial import MEASURES, _value
+from nao_evo.ros_trial import MEASURES, parameter_value
 from nao_evo.run_config import RunConfig
 from nao_evo.run_db import RunConfigMismatch, RunDB, RunDBError
 from nao_evo.run_evolution import publish_best, run_evolution
@@ -226,7 +226,7 @@ class GaOrchestratorNode(Node):
         event = ParameterEvent(node="ak_motion")
         event.stamp = self.get_clock().now().to_msg()
         genome = self.config.genome_space.to_dict(best.genome)
-        event.new_parameters = [Parameter(name=name, value=_value(name, v)) for name, v in genome.items()]
+        event.new_parameters = [Parameter(name=name, value=parameter_value(name, v)) for name, v in genome.items()]
         self.pub_best.publish(event)
 
 

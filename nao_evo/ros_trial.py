@@ -208,7 +208,7 @@ class RosTrialClient:
         genome = dict(genome)
         if genome == self._genome:
             return
-        params = [Parameter(name=name, value=_value(name, value)) for name, value in genome.items()]
+        params = [Parameter(name=name, value=parameter_value(name, value)) for name, value in genome.items()]
         answer = self._call(self.motion_params, SetParametersAtomically.Request(parameters=params), deadline)
         if not answer.result.successful:
             raise WorkerError(f"{self.namespace}: ak_motion refused the genome: {answer.result.reason}")
@@ -249,7 +249,7 @@ class RosTrialClient:
             self.executor.spin_once(timeout_sec=min(0.05, remaining))
 
 
-def _value(name: str, value) -> ParameterValue:
+def parameter_value(name: str, value) -> ParameterValue:
     if BY_NAME[name].is_int:
         return ParameterValue(type=ParameterType.PARAMETER_INTEGER, integer_value=int(value))
     return ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=float(value))
