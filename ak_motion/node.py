@@ -32,10 +32,8 @@ from ak_motion.loci import LOCI, BY_NAME, GenomeError, check_value
 from ak_motion.walk_controller import (ACCEPTED, CommandRefused, Reading, WALKING, WalkController)
 from nao_sim_node.joints import JOINT_NAMES, NUM_JOINTS, STAND_INIT_POSITIONS
 from nao_sim_node.ros_main import run_node
-from nao_sim_node.lockstep_io import PolledSubscription, ns_to_stamp, stamp_to_ns
+from nao_sim_node.lockstep_io import LOCKSTEP_QOS, SENSOR_QOS, PolledSubscription, stamp_to_ns
 
-LOCKSTEP_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
-SENSOR_QOS = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
 STATUS_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
 SERVICE_EVERY = 5           # ticks between executor passes (~0.2 ms each) while states stream in
 STATUS_PERIOD_S = 0.5       # sim s between status messages while walking
@@ -59,7 +57,7 @@ class AkMotionNode(Node):
         self.controller = WalkController(self.genome(), timeout_s=self.get_parameter("walk_timeout").value)
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
-        self.pending: tuple[str, float, int, int] | None = None  # primitive, target, start ns, command ns
+        self.pending: tuple[str, float, int] | None = None  # primitive, target, start stamp [ns]
         self.walk_stamps = {"command_stamp_ns": 0, "start_stamp_ns": 0, "end_stamp_ns": 0}
         self.last_state = None
         self.last_status_ns = 0
@@ -120,7 +118,7 @@ class AkMotionNode(Node):
                 f"walk_command: start stamp {start_ns} ns has passed (now {self.tick_stamp_ns} ns); "
                 f"use 0 to start at the next tick"))
             return
-        self.pending = (primitive, target, start_ns, start_ns)
+        self.pending = (primitive, target, start_ns)
         self.walk_stamps = {"command_stamp_ns": start_ns, "start_stamp_ns": 0, "end_stamp_ns": 0}
         self._publish_status("accepted", primitive=primitive, target=target)
 
@@ -191,7 +189,7 @@ class AkMotionNode(Node):
     def _maybe_start(self, stamp_ns: int) -> None:
         if self.pending is None or stamp_ns < self.pending[2]:
             return
-        primitive, target, _, _ = self.pending
+        primitive, target, _ = self.pending
         self.pending = None
         try:
             self.controller.command(primitive, target)

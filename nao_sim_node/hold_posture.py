@@ -15,8 +15,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from .joints import JOINT_NAMES, STAND_INIT_POSITIONS
-from .lockstep_io import PolledSubscription
-from .node import LOCKSTEP_QOS
+from .lockstep_io import LOCKSTEP_QOS, PolledSubscription
 from .ros_main import run_node
 
 

@@ -30,7 +30,7 @@ from .commands import CommandRejected, CommandValidator, JointCommand
 from .floors import floor_names
 from .lab_camera import CameraModel
 from .joints import JOINT_NAMES, STAND_INIT_POSITIONS, JointLimits
-from .lockstep_io import PolledSubscription, stamp_to_ns, wait_until
+from .lockstep_io import COMMAND_QOS, LOCKSTEP_QOS, PolledSubscription, stamp_to_ns, wait_until
 from .ros_main import ConfigError, run_node
 from .ros_messages import StateMessages, camera_messages
 from .variation import TryVariation
@@ -38,10 +38,6 @@ from .world import NaoWorld
 
 MODES = ("lockstep", "realtime")
 SERVICE_EVERY = 10
-# Reliable, depth 1: the lock-step partner only ever needs the newest state/command.
-LOCKSTEP_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
-# Commands queue up to 10: every command is validated and applied in order (the newest wins), none is lost.
-COMMAND_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
 CAMERA_QOS = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
 
 
