@@ -37,6 +37,7 @@ from nao_sim_node.lockstep_io import LOCKSTEP_QOS, SENSOR_QOS, PolledSubscriptio
 STATUS_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
 SERVICE_EVERY = 5           # ticks between executor passes (~0.2 ms each) while states stream in
 STATUS_PERIOD_S = 0.5       # sim s between status messages while walking
+UNSYNCED_AFTER = 10         # imu misses in a row after which the IMU counts as unsynchronised
 
 
 class AkMotionNode(Node):
@@ -51,6 +52,8 @@ class AkMotionNode(Node):
                          "the answer then depends only on the stamp's own readings (deterministic)"),
             floating_point_range=[FloatingPointRange(from_value=0.0, to_value=10.0, step=0.0)]))
         self.imu_misses = 0
+        self.imu_misses_in_row = 0
+        self.bad_inputs = 0
         self.declare_parameter("walk_timeout", 20.0, ParameterDescriptor(
             description="seconds (node clock, sim time in simulation) a walk may take before it ends as timeout",
             floating_point_range=[FloatingPointRange(from_value=0.1, to_value=600.0, step=0.0)]))
@@ -158,24 +161,33 @@ class AkMotionNode(Node):
             return False
         imu = self.imu_by_stamp.get(stamp_ns)
         if imu is None:
-            deadline = time.monotonic() + self.get_parameter("imu_wait").value
-            while imu is None and time.monotonic() < deadline:
-                self.imu.wait(deadline - time.monotonic())
+            # A source whose IMU is never stamped like its joint states (after UNSYNCED_AFTER misses in a
+            # row) is answered at once with the newest IMU; a synchronised one is waited for.
+            wait = 0.0 if self.imu_misses_in_row >= UNSYNCED_AFTER else self.get_parameter("imu_wait").value
+            deadline = time.monotonic() + wait
+            while imu is None:
+                remaining = deadline - time.monotonic()
+                if remaining <= 0.0:
+                    break
+                self.imu.wait(remaining)
                 self.imu.poll()
                 imu = self.imu_by_stamp.get(stamp_ns)
-            if imu is None:  # a bridge whose IMU is not stamped like its joint states: use the newest one
+            if imu is None:
                 imu = self.imu_by_stamp[max(self.imu_by_stamp)] if self.imu_by_stamp else None
                 if imu is None:
                     return False
                 self.imu_misses += 1
+                self.imu_misses_in_row += 1
                 self.get_logger().warn(f"no imu stamped like joint_states ({self.imu_misses} so far): answering "
                                        f"with the newest imu", throttle_duration_sec=10.0)
+            else:
+                self.imu_misses_in_row = 0
+        else:
+            self.imu_misses_in_row = 0
         self.tick_stamp_ns = stamp_ns
-        if len(joints.position) != NUM_JOINTS or list(joints.name) != self.command_msg.name:
-            joints = _reorder(joints)
-        reading = Reading(time=stamp_ns * 1e-9, q=np.asarray(joints.position), dq=np.asarray(joints.velocity),
-                          imu_orientation=_xyzw(imu.orientation), gyro=_xyz(imu.angular_velocity),
-                          accel=_xyz(imu.linear_acceleration))
+        reading = self._reading(stamp_ns, joints, imu)
+        if reading is None:
+            return False
         self._maybe_start(stamp_ns)
         targets = self.controller.tick(reading)
         self.command_msg.header.stamp = joints.header.stamp
@@ -185,6 +197,28 @@ class AkMotionNode(Node):
         self.ticks += 1
         self._report_state(stamp_ns)
         return True
+
+    def _reading(self, stamp_ns: int, joints: JointState, imu: Imu) -> Reading | None:
+        """The controller's input, or None (logged, counted, not answered) for a malformed message."""
+        try:
+            if len(joints.position) != len(joints.name) or (joints.velocity and len(joints.velocity) != len(joints.name)):
+                raise ValueError(f"{len(joints.name)} names, {len(joints.position)} positions, "
+                                 f"{len(joints.velocity)} velocities")
+            if len(joints.position) != NUM_JOINTS or list(joints.name) != self.command_msg.name:
+                joints = _reorder(joints)
+            reading = Reading(time=stamp_ns * 1e-9, q=np.asarray(joints.position, dtype=float),
+                              dq=np.asarray(joints.velocity or [0.0] * NUM_JOINTS, dtype=float),
+                              imu_orientation=_xyzw(imu.orientation), gyro=_xyz(imu.angular_velocity),
+                              accel=_xyz(imu.linear_acceleration))
+            values = np.concatenate([reading.q, reading.dq, reading.imu_orientation, reading.gyro])
+            if not np.all(np.isfinite(values)):
+                raise ValueError("NaN/inf in joint_states or imu")
+        except ValueError as exc:
+            self.bad_inputs += 1
+            self.get_logger().error(f"skipping a malformed state ({self.bad_inputs} so far): {exc}",
+                                    throttle_duration_sec=5.0)
+            return None
+        return reading
 
     def _maybe_start(self, stamp_ns: int) -> None:
         if self.pending is None or stamp_ns < self.pending[2]:
@@ -288,7 +322,7 @@ def _descriptor(locus) -> ParameterDescriptor:
 
 
 def _reorder(msg: JointState) -> JointState:
-    """A bridge may publish another joint order or subset: map it onto JOINT_NAMES (missing = NaN-free 0)."""
+    """A bridge may publish another joint order or subset: map it onto JOINT_NAMES (missing: StandInit)."""
     index = {n: i for i, n in enumerate(msg.name)}
     out = JointState(header=msg.header, name=list(JOINT_NAMES))
     pos = [msg.position[index[n]] if n in index else STAND_INIT_POSITIONS[k] for k, n in enumerate(JOINT_NAMES)]

@@ -14,6 +14,7 @@ from __future__ import annotations
 import os
 import re
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -186,10 +187,13 @@ class GaOrchestratorNode(Node):
         self.say(f"report: {report.summary} with {report.figure3.name}, {report.figure4.name} in {self.report_dir}")
 
     def _record(self, db: RunDB):
-        def record(candidate: Candidate, evaluation) -> None:
+        lock = threading.Lock()
+
+        def record(candidate: Candidate, evaluation) -> None:  # called from the worker threads
             if candidate.generation >= 0:
                 db.record_evaluation(candidate, evaluation)
-            self.evaluations += 1
+            with lock:
+                self.evaluations += 1
         return record
 
     # ---------------------------------------------------------------- live view

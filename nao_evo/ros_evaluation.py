@@ -81,11 +81,15 @@ class _Worker(threading.Thread):
             if self.stack is not None:
                 self.stack.start()
             self._ready(client)
-            while True:
+            while not self.pool.stopping.is_set():
                 job = self.pool.jobs.get()
                 if job is None:
                     return
                 self._evaluate(client, *job)
+        except Exception as exc:  # anything but a stack fault ends the run: never wait on a lost job
+            if not self.pool.stopping.is_set():
+                self.pool.fail(exc if isinstance(exc, EvaluationAborted) else EvaluationAborted(
+                    f"worker {self.namespace} failed: {type(exc).__name__}: {exc}"))
         finally:
             if self.stack is not None:
                 self.stack.stop()
@@ -173,10 +177,16 @@ class RosEvaluationPool:
 
     def close(self) -> None:
         self.stopping.set()
+        while True:  # jobs not started are dropped: an aborted run stops at once
+            try:
+                self.jobs.get_nowait()
+            except queue.Empty:
+                break
         for _ in self.workers:
             self.jobs.put(None)
+        deadline = time.monotonic() + 30.0
         for w in self.workers:
-            w.join(timeout=30.0)
+            w.join(timeout=max(0.1, deadline - time.monotonic()))
 
     def complete(self, slot: int, candidate: Candidate, evaluation: Evaluation) -> None:
         if self.record is not None:

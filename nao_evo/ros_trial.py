@@ -7,15 +7,15 @@ Per try, in this order (docs/interfaces.md):
 3. a `walk_command` stamped `stamp_ns + settle`: ak_motion starts exactly at that tick, so a try is
    deterministic in lock-step;
 4. `walk_status` of that command until done / fallen / timeout / aborted;
-5. the travelled pose from two ak_vision `robot_pose` estimates: the one of the reset image (stamp
-   `stamp_ns`) and the first one at least `measure_delay` after the walk ended.
+5. the travelled pose from two ak_vision `robot_pose` estimates: the last one before the walk's start
+   (the reset image, stamp `stamp_ns`, when the camera's period is at least the settle time) and the
+   first one at least `measure_delay` after the walk ended.
 Nothing here reads simulator ground truth unless `measure="ground_truth"` is asked for (a diagnostic
 of the simulator, never the fitness of a run).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
-import math
 import re
 import time
 from typing import Mapping
@@ -33,6 +33,7 @@ from geometry_msgs.msg import PoseStamped
 
 from ak_motion.loci import BY_NAME
 from ak_motion.node import goal_for
+from ak_motion.walk_controller import yaw_from_quaternion
 from ak_vision.markers import SIM_HAT_FORWARD_OFFSET
 from ak_vision.travel_tracker import Travel, TravelTracker
 from nao_sim_node.lockstep_io import ns_to_stamp, stamp_to_ns
@@ -147,7 +148,7 @@ class RosTrialClient:
                 raise WorkerError(f"{self.namespace}: walk_command rejected: {status['message']}")
             # The sim outran the command (a loaded machine): the same reset and settle again, so the
             # try stays what it would have been.
-        end_ns = int(status["end_stamp_ns"] or status["stamp_ns"])
+        end_ns = int(status["end_stamp_ns"] or 0) or int(status["stamp_ns"])
         elapsed = float(status["elapsed_s"] or 0.0)
         if status["state"] != "done":  # a fall, timeout or abort scores the worst value: nothing to measure
             return TryOutcome(status["state"], elapsed, None, self.measure, "not measured: the walk did not finish")
@@ -231,7 +232,7 @@ class RosTrialClient:
             raise WorkerError(f"{self.namespace}: service {client.srv_name} is gone")
         future = client.call_async(request)
         self._spin_until(future.done, deadline, f"the answer of {client.srv_name}")
-        if future.result() is None:
+        if future.exception() is not None or future.result() is None:
             raise WorkerError(f"{self.namespace}: {client.srv_name} failed: {future.exception()}")
         return future.result()
 
@@ -256,4 +257,4 @@ def parameter_value(name: str, value) -> ParameterValue:
 
 
 def _yaw(q) -> float:
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+    return yaw_from_quaternion((q.x, q.y, q.z, q.w))

@@ -59,9 +59,16 @@ class NaoSimNode(Node):
             raise ConfigError(f"unknown floor '{p['floor']}'; valid floors: {', '.join(floor_names())}")
         if p["mode"] not in MODES:
             raise ConfigError(f"unknown mode '{p['mode']}'; valid modes: {', '.join(MODES)}")
+        problem = _floor_problem(p["floor"], p["friction"])
+        if problem:
+            raise ConfigError(problem)
+        substeps = p["physics_rate"] / p["control_rate"]
+        if substeps < 1 or abs(substeps - round(substeps)) > 1e-9:
+            raise ConfigError(f"physics_rate ({p['physics_rate']:g} Hz) must be a whole multiple of control_rate "
+                              f"({p['control_rate']:g} Hz), e.g. 200 and 50")
         self.world = self._make_world(p)
         self.mode = p["mode"]
-        self.tick_ns = int(round(1e9 / p["control_rate"]))
+        self.tick_ns = int(round(self.world.control_dt * 1e9))   # the world's real period, to the ns
         self.clock_base_ns = 0
         limits = JointLimits.from_urdf()
         self.validator = CommandValidator(JOINT_NAMES, limits.lower, limits.upper)
@@ -96,12 +103,13 @@ class NaoSimNode(Node):
             f"physics {p['physics_rate']:g} Hz, control {p['control_rate']:g} Hz, camera {p['camera_rate']:g} Hz")
 
     def _make_world(self, p: dict) -> NaoWorld:
-        self._world_floor = (p["floor"], _friction(p["friction"]))
         camera = CameraModel.looking_down(
             position=(p["camera_x"], p["camera_y"], p["camera_z"]), hfov_deg=math.degrees(p["camera_hfov"]),
             width=p["camera_width"], height=p["camera_height"])
-        return NaoWorld(floor=p["floor"], friction=_friction(p["friction"]), seed=p["seed"],
-                        physics_rate=p["physics_rate"], control_rate=p["control_rate"], camera=camera)
+        world = NaoWorld(floor=p["floor"], friction=_friction(p["friction"]), seed=p["seed"],
+                         physics_rate=p["physics_rate"], control_rate=p["control_rate"], camera=camera)
+        self._world_floor = (p["floor"], _friction(p["friction"]))  # only once the world exists
+        return world
 
     # ---------------------------------------------------------------- parameters
     def _declare_parameters(self) -> None:
@@ -156,15 +164,14 @@ class NaoSimNode(Node):
         return {n: self.get_parameter(n).value for n in names}
 
     def _on_set_parameters(self, params) -> SetParametersResult:
+        new = {**self._params(), **{param.name: param.value for param in params}}
+        problem = _floor_problem(new["floor"], new["friction"])
+        if problem:
+            return SetParametersResult(successful=False, reason=problem)
         for param in params:
-            if param.name == "floor" and param.value not in floor_names():
-                return SetParametersResult(successful=False, reason=(
-                    f"floor: unknown '{param.value}'; valid floors: {', '.join(floor_names())}"))
             if param.name == "mode" and param.value not in MODES:
                 return SetParametersResult(successful=False, reason=(
                     f"mode: unknown '{param.value}'; valid modes: {', '.join(MODES)}"))
-            if param.name == "friction" and not (param.value == -1.0 or param.value > 0.0):
-                return SetParametersResult(successful=False, reason="friction: must be > 0, or -1 for the material's")
         for param in params:
             if param.name == "mode":
                 self.mode = param.value
@@ -329,6 +336,17 @@ class NaoSimNode(Node):
             self.await_command(stamp_ns, next_deadline)
             self.advance()
             self.report()
+
+
+def _floor_problem(floor: str, friction: float) -> str:
+    """Why a (floor, friction) pair cannot make a world, or ''."""
+    if floor not in floor_names():
+        return f"floor: unknown '{floor}'; valid floors: {', '.join(floor_names())}"
+    if not (friction == -1.0 or friction > 0.0):
+        return f"friction: must be > 0, or -1 for the material's, got {friction}"
+    if floor == "custom" and friction == -1.0:
+        return "floor 'custom' needs friction > 0 (the coefficient of that floor)"
+    return ""
 
 
 def _friction(value: float) -> float | None:

@@ -123,6 +123,21 @@ def test_bad_commands_are_rejected_and_the_node_survives(graph):
     node.destroy_publisher(pub)
 
 
+def test_custom_floor_needs_a_friction(graph):
+    sim, _, node = graph
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import SetParameters
+    client = node.create_client(SetParameters, "/w0/nao_sim/set_parameters")
+    assert client.wait_for_service(timeout_sec=10.0)
+    value = ParameterValue(type=ParameterType.PARAMETER_STRING, string_value="custom")
+    future = client.call_async(SetParameters.Request(parameters=[Parameter(name="floor", value=value)]))
+    assert spin_until(node, future.done, 10.0)
+    result = future.result().results[0]
+    assert not result.successful and "custom" in result.reason and "friction" in result.reason
+    node.destroy_client(client)
+    assert sim.alive()
+
+
 def test_unknown_floor_refuses_to_start(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "nao_sim_node.node", "--ros-args", "-p", "floor:=ice"],
                           cwd=REPO, capture_output=True, text=True, timeout=60)
