@@ -138,6 +138,8 @@ class RosTrialClient:
                 timeout_s: float) -> TryOutcome:
         """One try; raises WorkerError if the stack breaks the protocol within timeout_s wall seconds."""
         deadline = time.monotonic() + timeout_s
+        # A walk left running (a try that broke off) would refuse the genome: idle the controller first.
+        self._call(self.motion_reset, Trigger.Request(), deadline)
         self._set_genome(genome, deadline)
         self._set_try_seed(try_seed, deadline)
         for attempt in range(START_ATTEMPTS):

@@ -2,11 +2,11 @@
 
 Each node runs in its own process (`python -m <module>` of this interpreter, so the source tree and an
 installed package behave alike). Children get SIGTERM when the orchestrator dies, even by SIGKILL
-(Linux PR_SET_PDEATHSIG), so no simulator is left running headless.
+(Linux PR_SET_PDEATHSIG, set by a small trampoline before the node starts), so no simulator is left
+running headless.
 """
 from __future__ import annotations
 
-import ctypes
 import os
 import signal
 import subprocess
@@ -16,16 +16,18 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 MODULES = {"nao_sim_node": "nao_sim_node.node", "ak_motion": "ak_motion.node", "ak_vision": "ak_vision.node"}
-_PR_SET_PDEATHSIG = 1
-try:  # loaded here, not in the child: no dlopen between fork and exec
-    _LIBC = ctypes.CDLL("libc.so.6", use_errno=True)
-except OSError:
-    _LIBC = None  # not Linux: children then outlive a SIGKILLed parent
-
-
-def _die_with_parent() -> None:  # runs in the child between fork and exec
-    if _LIBC is not None:
-        _LIBC.prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+# The child asks the kernel for SIGTERM when its parent dies (PR_SET_PDEATHSIG = 1, kept across exec),
+# checks the parent is still there, then becomes the node. A trampoline process, not preexec_fn: the
+# orchestrator starts stacks from several threads, where code between fork and exec may deadlock.
+_TRAMPOLINE = (
+    "import ctypes, os, signal, sys\n"
+    "try:\n"
+    "    ctypes.CDLL('libc.so.6', use_errno=True).prctl(1, signal.SIGTERM)\n"
+    "except OSError:\n"
+    "    pass  # not Linux: the node then outlives a SIGKILLed orchestrator\n"
+    "if os.getppid() != int(sys.argv[1]):\n"
+    "    sys.exit(1)\n"
+    "os.execv(sys.executable, [sys.executable] + sys.argv[2:])\n")
 
 
 @dataclass
@@ -52,7 +54,8 @@ class WorkerStack:
 
     def _command(self, node: str) -> list[str]:
         c = self.config
-        cmd = [sys.executable, "-m", MODULES[node], "--ros-args", "-r", f"__ns:={self.namespace}",
+        cmd = [sys.executable, "-c", _TRAMPOLINE, str(os.getpid()), "-m", MODULES[node], "--ros-args",
+               "-r", f"__ns:={self.namespace}",
                "-r", f"/clock:={self.namespace}/clock"]
         if node == "nao_sim_node":
             # A slow answer (a loaded machine, a new genome's preview gains) is waited for; a dead
@@ -76,8 +79,7 @@ class WorkerStack:
             log.write(f"\n==== start {self.starts} at {time.strftime('%H:%M:%S')} ====\n")
             log.flush()
             self.procs[node] = subprocess.Popen(self._command(node), stdout=log, stderr=subprocess.STDOUT,
-                                                stdin=subprocess.DEVNULL, preexec_fn=_die_with_parent,
-                                                env=dict(os.environ))
+                                                stdin=subprocess.DEVNULL, env=dict(os.environ))
             log.close()  # the child holds its own descriptor
 
     def dead(self) -> list[str]:

@@ -189,21 +189,25 @@ class NaoSimNode(Node):
             return
         self.answered_stamp_ns = stamp_to_ns(msg.header.stamp)
 
-    def _on_reset(self, request, response):
-        p = self._params()
+    def _reset_world(self, p: dict) -> None:
+        """StandInit with the current floor, seed and try seed (raises ValueError, changing nothing)."""
         # A try seed sets the variation and the sensor-noise seed, exactly as in-process trials do.
         variation = TryVariation.from_seed(p["try_seed"]) if p["try_seed"] >= 0 else None
         seed = p["try_seed"] if p["try_seed"] >= 0 else p["seed"]
+        if (p["floor"], _friction(p["friction"])) != self._world_floor:
+            replacement = self._make_world(p)  # a new floor is a new world; built before the old one goes
+            self.world.close()
+            self.world = replacement
+        self.world.reset(seed=seed, variation=variation)
+        self._after_reset()
+
+    def _on_reset(self, request, response):
+        p = self._params()
         try:
-            if (p["floor"], _friction(p["friction"])) != self._world_floor:
-                replacement = self._make_world(p)  # a new floor is a new world; built before the old one goes
-                self.world.close()
-                self.world = replacement
-            self.world.reset(seed=seed, variation=variation)
+            self._reset_world(p)
         except ValueError as exc:
             response.success, response.message = False, f"reset refused: {exc}"
             return response
-        self._after_reset()
         response.success = True
         response.message = (f"reset to StandInit on {p['floor']} (friction {self.world.material.lateral_friction:.3f}), "
                             f"seed {p['seed']}, try_seed {p['try_seed']}, stamp_ns={self.sim_ns()}")
@@ -285,8 +289,7 @@ class NaoSimNode(Node):
             self.get_logger().error(
                 f"physics fault: non-finite state at t={self.sim_ns() * 1e-9:.3f} s; world reset to StandInit "
                 f"({self.counters.faults} faults so far)")
-            self.world.reset(seed=self.get_parameter("seed").value)
-            self._after_reset()
+            self._reset_world(self._params())
 
     def report(self, force: bool = False) -> None:
         period = self.get_parameter("report_period").value
