@@ -235,11 +235,13 @@ class NaoSimNode(Node):
         self.state_heard = self.pub_joints.get_subscription_count() > 0
         want_truth = self.pub_truth.get_subscription_count() > 0
         self.msgs.fill(stamp_ns, self.world.sensors(), self.world.ground_truth() if want_truth else None)
-        self.pub_clock.publish(self.msgs.clock)
+        # The controller answers once it has imu and joint_states: those go first, and the rest is
+        # published while it computes (the clock and ground truth cost ~0.3 ms a tick with subscribers).
         self.pub_imu.publish(self.msgs.imu)
+        self.pub_joints.publish(self.msgs.joint_states)
+        self.pub_clock.publish(self.msgs.clock)
         if want_truth:
             self.pub_truth.publish(self.msgs.ground_truth)
-        self.pub_joints.publish(self.msgs.joint_states)
         self._maybe_publish_camera(stamp_ns)
         return stamp_ns
 
