@@ -1,6 +1,7 @@
 """Start real node processes for integration tests and stop them cleanly (SIGINT, then SIGKILL)."""
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import subprocess
@@ -98,3 +99,18 @@ def spin_executor_until(executor, predicate, timeout: float):
         if result or time.monotonic() >= deadline:
             return result
         executor.spin_once(timeout_sec=min(0.05, max(0.0, deadline - time.monotonic())))
+
+
+@contextlib.contextmanager
+def one_node_and_a_client(executable: str, log_dir: Path, namespace: str, client_name: str):
+    """rclpy up, one node process under `namespace`, and a test-side node; all torn down after."""
+    import rclpy
+    rclpy.init()
+    proc = NodeProcess(executable, log_dir=log_dir, namespace=namespace)
+    node = rclpy.create_node(client_name)
+    try:
+        yield proc, node
+    finally:
+        node.destroy_node()
+        rclpy.shutdown()
+        proc.stop()

@@ -4,22 +4,16 @@ from __future__ import annotations
 import math
 
 import pytest
-import rclpy
 from sensor_msgs.msg import Imu, JointState
 
 from nao_sim_node.joints import JOINT_NAMES, STAND_INIT_POSITIONS
-from ros_processes import NodeProcess, spin_until
+from ros_processes import one_node_and_a_client, spin_until
 
 
 @pytest.fixture(scope="module")
 def motion(tmp_path_factory):
-    rclpy.init()
-    proc = NodeProcess("ak_motion", log_dir=tmp_path_factory.mktemp("ak_motion_inputs"), namespace="/m0")
-    node = rclpy.create_node("ak_motion_input_test")
-    yield proc, node
-    node.destroy_node()
-    rclpy.shutdown()
-    proc.stop()
+    with one_node_and_a_client("ak_motion", tmp_path_factory.mktemp("ak_motion_inputs"), "/m0", "ak_motion_input_test") as both:
+        yield both
 
 
 def test_malformed_states_are_skipped_and_good_ones_answered(motion):

@@ -4,25 +4,19 @@ from __future__ import annotations
 import math
 
 import pytest
-import rclpy
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import (DescribeParameters, GetParameters, ListParameters, SetParameters,
                                 SetParametersAtomically)
 
 from ak_motion.default_genome import default_genome
 from ak_motion.loci import LOCI, NAMES
-from ros_processes import NodeProcess, spin_until
+from ros_processes import one_node_and_a_client, spin_until
 
 
 @pytest.fixture(scope="module")
 def motion(tmp_path_factory):
-    rclpy.init()
-    proc = NodeProcess("ak_motion", log_dir=tmp_path_factory.mktemp("ak_motion_params"), namespace="/p0")
-    node = rclpy.create_node("ak_motion_param_test")
-    yield proc, node
-    node.destroy_node()
-    rclpy.shutdown()
-    proc.stop()
+    with one_node_and_a_client("ak_motion", tmp_path_factory.mktemp("ak_motion_params"), "/p0", "ak_motion_param_test") as both:
+        yield both
 
 
 def _call(node, srv_type, name, request, timeout=20.0):
