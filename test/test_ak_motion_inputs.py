@@ -44,4 +44,5 @@ def test_malformed_states_are_skipped_and_good_ones_answered(motion):
     assert spin_until(node, lambda: any(a.header.stamp.sec == 5 for a in answers), 20.0), proc.output()
     assert proc.alive()
     assert not [a for a in answers if a.header.stamp.sec in (2, 3, 4)]
-    assert "skipping a malformed state" in proc.output()
+    # The node's log reaches the file a moment later than its topics reach this test.
+    assert spin_until(node, lambda: "skipping a malformed state" in proc.output(), 10.0), proc.output()
