@@ -37,12 +37,15 @@ def test_malformed_states_are_skipped_and_good_ones_answered(motion):
     good = list(STAND_INIT_POSITIONS)
     send(1, good)
     assert spin_until(node, lambda: any(a.header.stamp.sec == 1 for a in answers), 20.0), proc.output()
+    # ak_motion answers the newest state only: give each bad one time to be the newest.
     send(2, good[:10])                          # fewer positions than names
+    # The node's log reaches the file a moment later than its topics reach this test.
+    assert spin_until(node, lambda: "skipping a malformed state" in proc.output(), 10.0), proc.output()
     send(3, good[:-1] + [math.nan])             # NaN
+    spin_until(node, lambda: False, 0.5)
     send(4, good, gyro_x=math.inf)              # inf in the IMU
+    spin_until(node, lambda: False, 0.5)
     send(5, good)
     assert spin_until(node, lambda: any(a.header.stamp.sec == 5 for a in answers), 20.0), proc.output()
     assert proc.alive()
     assert not [a for a in answers if a.header.stamp.sec in (2, 3, 4)]
-    # The node's log reaches the file a moment later than its topics reach this test.
-    assert spin_until(node, lambda: "skipping a malformed state" in proc.output(), 10.0), proc.output()
