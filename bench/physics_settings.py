@@ -161,8 +161,8 @@ def time_task(task: dict) -> dict:
             t0 = time.perf_counter()
             command = controller.tick(world.sensors())
             t1 = time.perf_counter()
+            world.step()   # the previous tick's command, as in run_trial
             world.set_command(command.positions, command.stiffness)
-            world.step()
             t2 = time.perf_counter()
             truth = world.ground_truth()
             if tilt_from_quaternion(truth.orientation) > FELL_TILT or truth.position[2] < FELL_HEIGHT \

@@ -89,8 +89,10 @@ def run_trial(genome: Mapping[str, float], primitive: str, target: float, floor:
     limit = timeout_s + SETTLE_S + 1.0
     while world.time < limit:
         command = controller.tick(world.sensors())
-        world.set_command(command.positions, command.stiffness)
+        # As in the sim node's lock-step, a command drives the joints from the next tick on: this step
+        # runs the previous tick's command (StandInit, as reset left it, at the first tick).
         world.step()
+        world.set_command(command.positions, command.stiffness)
         truth = world.ground_truth()
         if tilt_from_quaternion(truth.orientation) > FELL_TILT or truth.position[2] < FELL_HEIGHT \
                 or world.fault() is not None:

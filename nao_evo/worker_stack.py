@@ -30,6 +30,12 @@ _TRAMPOLINE = (
     "os.execv(sys.executable, [sys.executable] + sys.argv[2:])\n")
 
 
+# Per-tick /clock and ground_truth cost the lock-step ~0.1-0.3 ms a tick each with a subscriber: no node
+# of a stack needs them faster (ak_motion and ak_vision time by message stamps; a try's ground-truth
+# measurement takes one pose before the walk and one after it).
+STACK_SIM_RATES = {"clock_rate": 10.0, "ground_truth_rate": 10.0}
+
+
 @dataclass
 class StackConfig:
     floor: str = "carpet"
@@ -62,7 +68,7 @@ class WorkerStack:
             # controller is noticed by the orchestrator's process check long before 5 s.
             params = {"floor": c.floor, "mode": "lockstep", "lockstep_timeout": 5.0, "camera_rate": c.camera_rate,
                       "camera_width": c.camera_width, "camera_height": c.camera_height, "report_period": 30.0,
-                      **c.sim_params}
+                      **STACK_SIM_RATES, **c.sim_params}
         else:
             params = {"use_sim_time": True}
             if node == "ak_motion" and c.motion_params_file:

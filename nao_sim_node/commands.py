@@ -48,6 +48,8 @@ class CommandValidator:
         self.lower = np.asarray(lower, dtype=float)
         self.upper = np.asarray(upper, dtype=float)
         self.stats = CommandStats()
+        self._last_names: tuple = ()
+        self._last_idx = np.zeros(0, dtype=np.intp)
 
     def merge(self, current: JointCommand, names: Sequence[str], positions: Sequence[float],
               stiffness: Sequence[float]) -> JointCommand:
@@ -60,6 +62,21 @@ class CommandValidator:
         self.stats.accepted += 1
         return new
 
+    def _indices(self, names) -> np.ndarray:
+        # A controller sends the same name list every tick: its checked index array is kept.
+        key = tuple(names)
+        if key == self._last_names:
+            return self._last_idx
+        unknown = [n for n in names if n not in self._index]
+        if unknown:
+            raise CommandRejected(
+                f"unknown joint: {', '.join(map(repr, unknown))}; valid joints: {', '.join(self.joint_names)}")
+        if len(set(names)) != len(names):
+            raise CommandRejected("duplicate: a joint is named twice")
+        self._last_idx = np.fromiter((self._index[n] for n in names), dtype=np.intp, count=len(names))
+        self._last_names = key
+        return self._last_idx
+
     def _merge(self, current: JointCommand, names, positions, stiffness) -> JointCommand:
         if len(names) == 0:
             raise CommandRejected("empty: the command names no joint")
@@ -69,13 +86,7 @@ class CommandValidator:
         if len(stiffness) not in (0, len(names)):
             raise CommandRejected(
                 f"length: {len(names)} names but {len(stiffness)} stiffness values (one per name, or none)")
-        unknown = [n for n in names if n not in self._index]
-        if unknown:
-            raise CommandRejected(
-                f"unknown joint: {', '.join(map(repr, unknown))}; valid joints: {', '.join(self.joint_names)}")
-        if len(set(names)) != len(names):
-            raise CommandRejected("duplicate: a joint is named twice")
-        idx = np.fromiter((self._index[n] for n in names), dtype=np.intp, count=len(names))
+        idx = self._indices(names)
         pos = np.asarray(positions, dtype=float)
         stf = np.asarray(stiffness, dtype=float)
         if not np.all(np.isfinite(pos)):

@@ -62,6 +62,23 @@ class PolledSubscription:
         node.destroy_subscription(self.subscription)
 
 
+class RateGate:
+    """Publishing at a rate in sim time: due() is True at the first tick at/after each period's start
+    (rate <= 0: never; a rate at or above the tick rate: every tick). restart() after a reset."""
+
+    def __init__(self) -> None:
+        self.next_ns = 0
+
+    def restart(self, base_ns: int) -> None:
+        self.next_ns = base_ns
+
+    def due(self, stamp_ns: int, rate_hz: float) -> bool:
+        if rate_hz <= 0.0 or stamp_ns < self.next_ns:
+            return False
+        self.next_ns = stamp_ns + int(round(1e9 / rate_hz))
+        return True
+
+
 def stamp_to_ns(stamp) -> int:
     return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
 

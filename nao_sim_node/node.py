@@ -1,16 +1,17 @@
 """nao_sim: the PyBullet NAO behind the interface a real-robot bridge provides (docs/interfaces.md).
 
 The node only translates: the world core (nao_sim_node.world) does the physics; this file publishes its
-readings, feeds it validated commands and owns the tick loop. In lock-step mode the world advances one
-control tick when the controller has answered the last state (its command carries that state's stamp),
-or after `lockstep_timeout` seconds of wall time with the last command (counted), so a dead controller
-never freezes the simulation. In realtime mode ticks follow the wall clock.
+readings, feeds it validated commands and owns the tick loop. In lock-step mode the world advances tick
+k when the controller has answered the state of tick k-1 (its command carries that state's stamp) and
+steps it with that answer, so controller and physics run at the same time; or after `lockstep_timeout`
+seconds of wall time with the last command (counted), so a dead controller never freezes the simulation. In realtime mode ticks follow the wall clock.
 """
 from __future__ import annotations
 
 import math
 import sys
 import time
+from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,7 +31,7 @@ from .commands import CommandRejected, CommandValidator, JointCommand
 from .floors import floor_names
 from .lab_camera import CameraModel
 from .joints import JOINT_NAMES, STAND_INIT_POSITIONS, JointLimits
-from .lockstep_io import COMMAND_QOS, LOCKSTEP_QOS, PolledSubscription, stamp_to_ns, wait_until
+from .lockstep_io import COMMAND_QOS, LOCKSTEP_QOS, PolledSubscription, RateGate, stamp_to_ns, wait_until
 from .ros_main import ConfigError, run_node
 from .ros_messages import StateMessages, camera_messages
 from .variation import TryVariation
@@ -68,13 +69,20 @@ class NaoSimNode(Node):
                               f"({p['control_rate']:g} Hz), e.g. 200 and 50")
         self.world = self._make_world(p)
         self.mode = p["mode"]
+        # Read every tick: kept here (set_parameters updates them) rather than looked up each time.
+        self.rates = {k: float(p[k]) for k in ("camera_rate", "ground_truth_rate", "clock_rate")}
         self.tick_ns = int(round(self.world.control_dt * 1e9))   # the world's real period, to the ns
         self.clock_base_ns = 0
         limits = JointLimits.from_urdf()
         self.validator = CommandValidator(JOINT_NAMES, limits.lower, limits.upper)
         self.initial_stiffness = float(p["initial_stiffness"])
         self.command = self._stand_command()
-        self.answered_stamp_ns = -1
+        # Lock-step is pipelined: the command answering the state of tick k drives the joints from tick k+1
+        # (the NaoQi DCM applies a command one cycle after it is sent, too), so the controller computes
+        # while the physics steps. Commands queue here until their tick.
+        self.inbox: deque[JointState] = deque()
+        self.newest_answer_ns = -1
+        self.last_state_ns: int | None = None
         self.counters = TickCounters()
 
         self.msgs = StateMessages(JOINT_NAMES)
@@ -94,7 +102,7 @@ class NaoSimNode(Node):
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
         self.image_msg, self.info_msg = camera_messages(self.world.camera_model, self.msgs.clock.clock)
-        self.next_camera_ns = 0
+        self.camera_gate, self.truth_gate, self.clock_gate = RateGate(), RateGate(), RateGate()
         self._wall_report = time.monotonic()
         self._report_sim_ns = 0
         self._report_ticks = 0
@@ -144,6 +152,12 @@ class NaoSimNode(Node):
         self.declare_parameter("camera_rate", 5.0, desc(
             "lab camera images per second of sim time [Hz]; 0 disables; rendered only while subscribed",
             fr=(0.0, 60.0)))
+        self.declare_parameter("ground_truth_rate", 50.0, desc(
+            "SIMULATION ONLY: ground_truth messages per second of sim time [Hz]; at or above control_rate: every "
+            "tick; 0 disables; published only while subscribed", fr=(0.0, 1000.0)))
+        self.declare_parameter("clock_rate", 50.0, desc(
+            "/clock messages per second of sim time [Hz] (timers of use_sim_time nodes tick at this "
+            "granularity); at or above control_rate: every tick; published only while subscribed", fr=(0.1, 1000.0)))
         self.declare_parameter("camera_width", 640, desc("lab camera image width [px]", True, ir=(16, 4096)))
         self.declare_parameter("camera_height", 480, desc("lab camera image height [px]", True, ir=(16, 4096)))
         self.declare_parameter("camera_hfov", math.radians(30.0), desc(
@@ -159,7 +173,7 @@ class NaoSimNode(Node):
 
     def _params(self) -> dict:
         names = ("floor", "friction", "seed", "try_seed", "physics_rate", "control_rate", "mode",
-                 "lockstep_timeout", "camera_rate", "camera_width", "camera_height", "camera_hfov", "camera_x",
+                 "lockstep_timeout", "camera_rate", "ground_truth_rate", "clock_rate", "camera_width", "camera_height", "camera_hfov", "camera_x",
                  "camera_y", "camera_z", "initial_stiffness", "report_period")
         return {n: self.get_parameter(n).value for n in names}
 
@@ -175,6 +189,8 @@ class NaoSimNode(Node):
         for param in params:
             if param.name == "mode":
                 self.mode = param.value
+            if param.name in self.rates:
+                self.rates[param.name] = float(param.value)
         return SetParametersResult(successful=True)
 
     # ---------------------------------------------------------------- commands and services
@@ -182,12 +198,19 @@ class NaoSimNode(Node):
         return JointCommand(STAND_INIT_POSITIONS.copy(), np.full(len(JOINT_NAMES), self.initial_stiffness))
 
     def _on_command(self, msg: JointState) -> None:
-        try:
-            self.command = self.validator.merge(self.command, msg.name, msg.position, msg.effort)
-        except CommandRejected as exc:
-            self.get_logger().warn(f"joint_commands rejected: {exc}", throttle_duration_sec=2.0)
-            return
-        self.answered_stamp_ns = stamp_to_ns(msg.header.stamp)
+        self.inbox.append(msg)
+        self.newest_answer_ns = max(self.newest_answer_ns, stamp_to_ns(msg.header.stamp))
+
+    def _apply_commands(self, answering: int | None = None) -> None:
+        """Merge queued commands in arrival order: all of them, or (lock-step) those answering states up to
+        the stamp `answering`; later ones wait for their tick."""
+        inbox = self.inbox
+        while inbox and (answering is None or stamp_to_ns(inbox[0].header.stamp) <= answering):
+            msg = inbox.popleft()
+            try:
+                self.command = self.validator.merge(self.command, msg.name, msg.position, msg.effort)
+            except CommandRejected as exc:
+                self.get_logger().warn(f"joint_commands rejected: {exc}", throttle_duration_sec=2.0)
 
     def _reset_world(self, p: dict) -> None:
         """StandInit with the current floor, seed and try seed (raises ValueError, changing nothing)."""
@@ -218,8 +241,11 @@ class NaoSimNode(Node):
         self.clock_base_ns = self.sim_ns() + self.tick_ns
         self.world_ticks = 0
         self.command = self._stand_command()
+        self.inbox.clear()
+        self.last_state_ns = None
         self.counters.resets += 1
-        self.next_camera_ns = self.clock_base_ns
+        for gate in (self.camera_gate, self.truth_gate, self.clock_gate):
+            gate.restart(self.clock_base_ns)
 
     # ---------------------------------------------------------------- tick loop
     world_ticks = 0
@@ -233,23 +259,25 @@ class NaoSimNode(Node):
         # Start-up: a state published before the controller's subscriptions matched is lost (volatile
         # durability), and waiting for its answer would only end in a lock-step timeout.
         self.state_heard = self.pub_joints.get_subscription_count() > 0
-        want_truth = self.pub_truth.get_subscription_count() > 0
+        want_truth = self.truth_gate.due(stamp_ns, self.rates["ground_truth_rate"]) \
+            and self.pub_truth.get_subscription_count() > 0
         self.msgs.fill(stamp_ns, self.world.sensors(), self.world.ground_truth() if want_truth else None)
         # The controller answers once it has imu and joint_states: those go first, and the rest is
-        # published while it computes (the clock and ground truth cost ~0.3 ms a tick with subscribers).
-        self.pub_imu.publish(self.msgs.imu)
+        # published while it computes. A publish costs 10-40 us of message conversion even with no
+        # subscriber (more with one): topics nobody hears are skipped.
+        if self.pub_imu.get_subscription_count():
+            self.pub_imu.publish(self.msgs.imu)
         self.pub_joints.publish(self.msgs.joint_states)
-        self.pub_clock.publish(self.msgs.clock)
+        if self.clock_gate.due(stamp_ns, self.rates["clock_rate"]) and self.pub_clock.get_subscription_count():
+            self.pub_clock.publish(self.msgs.clock)
         if want_truth:
             self.pub_truth.publish(self.msgs.ground_truth)
         self._maybe_publish_camera(stamp_ns)
         return stamp_ns
 
     def _maybe_publish_camera(self, stamp_ns: int) -> None:
-        rate = self.get_parameter("camera_rate").value
-        if rate <= 0.0 or stamp_ns < self.next_camera_ns:
+        if not self.camera_gate.due(stamp_ns, self.rates["camera_rate"]):
             return
-        self.next_camera_ns = stamp_ns + int(round(1e9 / rate))
         if self.pub_image.get_subscription_count() == 0 and self.pub_info.get_subscription_count() == 0:
             return
         rgb = self.world.render_camera()
@@ -259,21 +287,31 @@ class NaoSimNode(Node):
         self.pub_info.publish(self.info_msg)
         self.pub_image.publish(self.image_msg)
 
-    def await_command(self, stamp_ns: int, tick_deadline: float) -> None:
-        """Lock-step: wait for the answer to `stamp_ns`; realtime (or no controller): pace by the wall clock."""
-        if self.mode == "lockstep" and self.state_heard and self.commands.publisher_count() > 0:
-            timeout = self.get_parameter("lockstep_timeout").value
-            if wait_until(lambda: self.answered_stamp_ns == stamp_ns, self.commands, timeout, time.monotonic):
-                self.counters.answered += 1
-            else:
-                self.counters.lockstep_timeouts += 1
-                self.get_logger().warn(
-                    f"lock-step: no answer to the state of t={stamp_ns * 1e-9:.3f} s within {timeout:g} s; "
-                    f"advancing with the last command ({self.counters.lockstep_timeouts} so far)",
-                    throttle_duration_sec=5.0)
-            return
-        # Realtime, lock-step without any controller, or a controller whose state subscriptions have not
-        # matched yet (start-up): never burn a core; take commands as they come.
+    def lockstep_partner(self) -> bool:
+        """Lock-step with a controller that heard the last state (else: paced by the wall clock)."""
+        return self.mode == "lockstep" and self.state_heard and self.commands.publisher_count() > 0
+
+    def await_answer(self) -> int:
+        """Lock-step: wait for the answer to the last state published; return that state's stamp (-1 at
+        the first tick after a reset, which runs StandInit). The next state goes out only after this, so
+        the controller is never more than one state behind and never skips one."""
+        awaited = self.last_state_ns
+        if awaited is None:
+            return -1
+        timeout = self.get_parameter("lockstep_timeout").value
+        if wait_until(lambda: self.newest_answer_ns >= awaited, self.commands, timeout, time.monotonic):
+            self.counters.answered += 1
+        else:
+            self.counters.lockstep_timeouts += 1
+            self.get_logger().warn(
+                f"lock-step: no answer to the state of t={awaited * 1e-9:.3f} s within {timeout:g} s; "
+                f"advancing with the last command ({self.counters.lockstep_timeouts} so far)",
+                throttle_duration_sec=5.0)
+        return awaited
+
+    def pace(self, tick_deadline: float) -> None:
+        """Realtime, lock-step without any controller, or a controller whose state subscriptions have not
+        matched yet (start-up): never burn a core; take commands as they come until the tick's deadline."""
         while True:
             self.commands.poll()
             remaining = tick_deadline - time.monotonic()
@@ -332,13 +370,23 @@ class NaoSimNode(Node):
         next_deadline = time.monotonic()
         while rclpy.ok():
             # Services and parameter requests are served between ticks, so they never see a half-step.
-            # An executor pass costs ~0.2 ms (more than a third of the lock-step overhead), so in lock-step
-            # it runs every SERVICE_EVERY ticks (0.2 s of sim time, a few ms of wall time).
+            # An executor pass costs ~0.2 ms (a third of the lock-step overhead), so in lock-step it runs
+            # every SERVICE_EVERY ticks (0.2 s of sim time, a few ms of wall time).
             if self.mode != "lockstep" or self.counters.ticks % SERVICE_EVERY == 0:
+                # Commands first: a pass serves one ready entity, and the controller's answer is nearly
+                # always ready, so a request would wait pass after pass behind it.
+                self.commands.poll()
                 executor.spin_once(timeout_sec=0.0)
-            stamp_ns = self.publish_state()
-            next_deadline = max(next_deadline + tick_wall, time.monotonic() - tick_wall)
-            self.await_command(stamp_ns, next_deadline)
+            if self.lockstep_partner():
+                # Pipelined: the controller answers this state while the physics steps the last answer.
+                answered = self.await_answer()
+                self.last_state_ns = self.publish_state()
+                self._apply_commands(answering=answered)
+            else:
+                self.last_state_ns = self.publish_state()
+                next_deadline = max(next_deadline + tick_wall, time.monotonic() - tick_wall)
+                self.pace(next_deadline)
+                self._apply_commands()
             self.advance()
             self.report()
 

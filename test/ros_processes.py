@@ -9,6 +9,8 @@ import sys
 import time
 from pathlib import Path
 
+from nao_evo.worker_stack import STACK_SIM_RATES
+
 REPO = Path(__file__).resolve().parents[1]
 MODULES = {
     "nao_sim_node": "nao_sim_node.node",
@@ -80,11 +82,12 @@ def spin_until(node, predicate, timeout: float) -> bool:
 
 def start_walk_stack(log_dir: Path, namespace: str = "/a0", sim_params: dict = None,
                      motion_params: dict = None) -> tuple[NodeProcess, NodeProcess]:
-    """One worker stack without vision: nao_sim_node (lock-step, camera off, no reports unless asked)
-    and ak_motion on the sim's clock, both in `namespace` with `/clock` remapped into it."""
+    """One worker stack without vision: nao_sim_node (lock-step, camera off, no reports unless asked,
+    /clock and ground_truth at the worker stacks' rates) and ak_motion on the sim's clock, both in `namespace` with `/clock` remapped into it."""
     clock = {"/clock": f"{namespace}/clock"}
     sim = NodeProcess("nao_sim_node", log_dir=log_dir, namespace=namespace, remaps=clock,
-                      params={"mode": "lockstep", "camera_rate": 0.0, "report_period": 0.0, **(sim_params or {})})
+                      params={"mode": "lockstep", "camera_rate": 0.0, "report_period": 0.0, **STACK_SIM_RATES,
+                              **(sim_params or {})})
     motion = NodeProcess("ak_motion", log_dir=log_dir, namespace=namespace, remaps=clock,
                          params={"use_sim_time": True, **(motion_params or {})})
     return sim, motion

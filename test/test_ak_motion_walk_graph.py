@@ -320,5 +320,5 @@ def test_lockstep_had_no_timeouts(stack):
     assert stack.spin_until(lambda: len(stack.diagnostics) >= 2, 10.0), stack.logs()
     last = stack.diagnostics[-1]
     assert int(last["ticks"]) > 0 and int(last["faults"]) == 0
-    assert int(last["lockstep_timeouts"]) == 0, last
+    assert int(last["lockstep_timeouts"]) == 0, (last, stack.logs())
     assert int(last["commands_rejected"]) == 0, last
