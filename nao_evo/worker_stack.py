@@ -39,9 +39,11 @@ STACK_SIM_RATES = {"clock_rate": 10.0, "ground_truth_rate": 10.0}
 @dataclass
 class StackConfig:
     floor: str = "carpet"
-    camera_rate: float = 2.0            # Hz of sim time: the reset image and one after the walk suffice
-    camera_width: int = 640
-    camera_height: int = 480
+    # Hz of sim time: the reset image and one after the walk suffice; 320 x 240 renders in ~15 ms (640 x 480:
+    # ~60 ms). The orchestrator's defaults are these.
+    camera_rate: float = 1.0
+    camera_width: int = 320
+    camera_height: int = 240
     sim_params: dict = field(default_factory=dict)
     motion_params_file: str | None = None
 

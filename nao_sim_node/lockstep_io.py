@@ -52,7 +52,9 @@ class PolledSubscription:
         ws.add_subscription(self.subscription.handle)
         ws.add_guard_condition(self._sigint.handle)
         ws.wait(timeout_sec_to_nsec(timeout_s))
-        return bool(ws.get_ready_entities("subscription"))
+        ready = bool(ws.get_ready_entities("subscription"))
+        ws.clear_entities()   # a wait set holding the subscription keeps it (and its node) from being destroyed
+        return ready
 
     def publisher_count(self) -> int:
         return self.subscription.get_publisher_count()

@@ -3,14 +3,23 @@
 rclpy's default signal handlers turn SIGINT and SIGTERM into a shutdown of the context; a node's loop
 then ends (rclpy.ok() turns False, wait sets wake up), and a publish racing that shutdown raises
 RCLError, which is not an error of the node.
+
+Teardown has a deadline: after a peer was SIGKILLed, Fast DDS's shared-memory transport can spin for
+ever inside rcl's node/context finalisation, holding the GIL (seen: an orphaned sim at 90 % CPU for
+minutes after its orchestrator was killed). SIGALRM's default action ends the process then, in the
+kernel, where no Python code needs to run.
 """
 from __future__ import annotations
 
+import signal
 from typing import Callable
 
 import rclpy
 from rclpy._rclpy_pybind11 import RCLError
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+
+
+TEARDOWN_DEADLINE_S = 10
 
 
 class ConfigError(ValueError):
@@ -35,6 +44,8 @@ def run_node(make_node: Callable[[], object], args=None) -> int:
         if rclpy.ok():
             raise
     finally:
+        signal.signal(signal.SIGALRM, signal.SIG_DFL)
+        signal.alarm(TEARDOWN_DEADLINE_S)
         if node is not None:
             close = getattr(node, "close", None)
             if close is not None:

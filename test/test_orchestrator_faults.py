@@ -53,13 +53,13 @@ def rows(db: Path, sql: str) -> list:
             return []
 
 
-def wait_for(predicate, timeout: float, what: str) -> None:
+def wait_for(predicate, timeout: float, what: str, details=lambda: "") -> None:
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         if predicate():
             return
         time.sleep(0.2)
-    raise AssertionError(f"timed out waiting for {what}")
+    raise AssertionError(f"timed out waiting for {what}\n{details()}")
 
 
 def best_genome(db: Path) -> dict:
@@ -123,7 +123,9 @@ def test_a_killed_orchestrator_resumes_to_the_same_best_genome(tmp_path, referen
     proc.send_signal(signal.SIGKILL)
     proc.wait(10)
     # Its worker processes die with it (PR_SET_PDEATHSIG), nothing runs on headless.
-    wait_for(lambda: not pids(r"__ns:=/fko[0-9]"), 30, "the killed run's stack processes to end")
+    wait_for(lambda: not pids(r"__ns:=/fko[0-9]"), 30, "the killed run's stack processes to end",
+             lambda: subprocess.run(["ps", "-o", "pid,stat,etime,args", "-p", ",".join(map(str, pids(r"__ns:=/fko[0-9]")))],
+                                    capture_output=True, text=True).stdout)
     done_before = distinct_genomes(db)
     log = finish(start(tmp_path, "fko"), tmp_path)
     assert "resuming after generation" in log
