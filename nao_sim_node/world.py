@@ -147,7 +147,6 @@ class NaoWorld:
         self.time = 0.0
         self.tick = 0
         self._sensor_cache: SensorState | None = None
-        self._joint_cache: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         self._imu_state = self._read_imu()
         self._imu_velocity_before = self._imu_state[2]
 
@@ -200,7 +199,6 @@ class NaoWorld:
         self.tick += 1
         self.time = self.tick * self.control_dt
         self._sensor_cache = None
-        self._joint_cache = None
         self._imu_velocity_before = self._imu_state[2]
         self._imu_state = self._read_imu()
 
@@ -224,7 +222,11 @@ class NaoWorld:
         """Proprioception, IMU and foot forces after the last step (cached: one noise draw per tick)."""
         if self._sensor_cache is not None:
             return self._sensor_cache
-        q, dq, effort = self._joints()
+        c = self._client
+        states = pb.getJointStates(self._robot, self._joint_ids, physicsClientId=c)
+        q = np.array([s[0] for s in states])
+        dq = np.array([s[1] for s in states])
+        effort = np.array([s[3] for s in states])
         orientation, rotation, velocity, omega = self._imu_state
         accel_world = (velocity - self._imu_velocity_before) / self.control_dt if self.tick else np.zeros(3)
         accel = rotation.T @ (accel_world + np.array([0.0, 0.0, GRAVITY]))
@@ -236,14 +238,6 @@ class NaoWorld:
             accel = accel + self._rng.normal(0.0, v.accel_noise_std, 3) if v.accel_noise_std else accel
         self._sensor_cache = SensorState(self.time, q, dq, effort, orientation, gyro, accel, self.foot_forces())
         return self._sensor_cache
-
-    def _joints(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Noise-free q [rad], dq [rad/s], motor torque [Nm] after the last step (read once a tick)."""
-        if self._joint_cache is None:
-            states = pb.getJointStates(self._robot, self._joint_ids, physicsClientId=self._client)
-            self._joint_cache = (np.array([s[0] for s in states]), np.array([s[1] for s in states]),
-                                 np.array([s[3] for s in states]))
-        return self._joint_cache
 
     def foot_forces(self) -> np.ndarray:
         """Normal floor force [N] on the left and right foot, summed over the last substep's contacts."""
@@ -289,7 +283,9 @@ class NaoWorld:
     def fault(self) -> str | None:
         """None while the physics is sane, else what went wrong (NaN, runaway speed, robot flung away)."""
         c = self._client
-        q, dq, _ = self._joints()
+        states = pb.getJointStates(self._robot, self._joint_ids, physicsClientId=c)
+        q = np.array([s[0] for s in states])
+        dq = np.array([s[1] for s in states])
         pos, orn = pb.getBasePositionAndOrientation(self._robot, physicsClientId=c)
         v, w = pb.getBaseVelocity(self._robot, physicsClientId=c)
         values = np.concatenate([q, dq, pos, orn, v, w])
