@@ -75,7 +75,9 @@ class AkMotionNode(Node):
         self.pub_status = self.create_publisher(DiagnosticStatus, "walk_status", STATUS_QOS)
         self.joint_states = PolledSubscription(self, JointState, "joint_states", SENSOR_QOS, self._on_joints)
         self.imu = PolledSubscription(self, Imu, "imu", SENSOR_QOS, self._on_imu)
-        self.create_subscription(PoseStamped, "walk_command", self._on_walk_command, 10)
+        # Taken every tick (not only in an executor pass): a command scheduled a few ticks ahead of the
+        # lock-stepping sim must not wait ~10 ticks for the pass.
+        self.walk_commands = PolledSubscription(self, PoseStamped, "walk_command", 10, self._on_walk_command)
         self.create_service(Trigger, "~/abort", self._on_abort)
         self.create_service(Trigger, "~/reset", self._on_reset)
         self.get_logger().info("ak_motion ready: 36 loci as parameters, waiting for joint_states and imu")
@@ -185,6 +187,7 @@ class AkMotionNode(Node):
         else:
             self.imu_misses_in_row = 0
         self.tick_stamp_ns = stamp_ns
+        self.walk_commands.poll()
         reading = self._reading(stamp_ns, joints, imu)
         if reading is None:
             return False

@@ -1,7 +1,7 @@
 """Sim speed, side by side in one run: the raw world core vs. the sim node in lock-step over DDS.
 
 Rounds alternate the two measurements so that host noise (large on shared 2-core machines) hits both
-alike; the medians are compared. The lock-step partner is `hold_posture` in its own process, the
+alike; each round gives a ratio, and their median is the result (the ratio of the medians is printed too). The lock-step partner is `hold_posture` in its own process, the
 smallest real controller. Prints raw ticks/s, lock-step ticks/s, their ratio (target >= 0.8) and the
 real-time factor of each.
 
@@ -85,14 +85,19 @@ def main() -> None:
     for i in range(args.rounds):
         raw.append(raw_ticks_per_second(world, args.seconds))
         ros.append(lockstep_ticks_per_second(args.seconds, log_dir))
-        print(f"round {i + 1}: raw world {raw[-1]:.0f} ticks/s, lock-step node {ros[-1]:.0f} ticks/s", flush=True)
+        print(f"round {i + 1}: raw world {raw[-1]:.0f} ticks/s, lock-step node {ros[-1]:.0f} ticks/s, "
+              f"ratio {ros[-1] / raw[-1]:.2f}", flush=True)
     world.close()
     rclpy.shutdown()
     raw_m, ros_m = statistics.median(raw), statistics.median(ros)
     print(f"raw world core:        {raw_m:7.0f} ticks/s  (real-time factor {raw_m * CONTROL_DT:5.1f}, "
           f"{raw_m * world.substeps:.0f} physics steps/s)")
     print(f"sim node in lock-step: {ros_m:7.0f} ticks/s  (real-time factor {ros_m * CONTROL_DT:5.1f})")
-    print(f"ratio lock-step / raw: {ros_m / raw_m:7.2f}  (target >= 0.8)")
+    # Host speed drifts between rounds (seen: the raw rate 497-667 ticks/s in one run); a round's two
+    # measurements are seconds apart, so the median of the per-round ratios is the steadier estimate.
+    paired = statistics.median(r / w for r, w in zip(ros, raw))
+    print(f"ratio lock-step / raw: {paired:7.2f}  (target >= 0.8; median of the per-round ratios; "
+          f"ratio of the medians {ros_m / raw_m:.2f})")
 
 
 if __name__ == "__main__":

@@ -1,13 +1,14 @@
 """One try of a genome over the ROS graph of one worker stack (sim or real robot + ak_motion + ak_vision).
 
 Per try, in this order (docs/interfaces.md):
-1. the genome goes to ak_motion over `set_parameters_atomically` (only when it changed);
-2. ak_motion `~/reset` (idle, holding StandInit), then the world's `reset` (a real robot's bridge: the
-   operator puts it back), whose answer carries `stamp_ns`, the time of the first state after it;
-3. a `walk_command` stamped `stamp_ns + settle`: ak_motion starts exactly at that tick, so a try is
-   deterministic in lock-step;
-4. `walk_status` of that command until done / fallen / timeout / aborted;
-5. the travelled pose from two ak_vision `robot_pose` estimates: the last one before the walk's start
+1. ak_motion `~/reset` (idle, holding StandInit: a walk left running would refuse a genome);
+2. the genome goes to ak_motion over `set_parameters_atomically` (only when it changed);
+3. the sim's `try_seed`, then the world's `reset` (a real robot's bridge: the operator puts it back),
+   whose answer carries `stamp_ns`, the time of the first state after it;
+4. a `walk_command` stamped `stamp_ns + settle` (0.5 s): ak_motion takes it at its next tick and starts
+   exactly at that stamp, so a try is deterministic in lock-step;
+5. `walk_status` of that command until done / fallen / timeout / aborted;
+6. the travelled pose from two ak_vision `robot_pose` estimates: the last one before the walk's start
    (the reset image, stamp `stamp_ns`, when the camera's period is at least the settle time) and the
    first one at least `measure_delay` after the walk ended.
 Nothing here reads simulator ground truth unless `measure="ground_truth"` is asked for (a diagnostic
@@ -69,7 +70,7 @@ class RosTrialClient:
     """Runs tries on the worker stack under `namespace` ("" for the root namespace)."""
 
     def __init__(self, node: Node, executor: SingleThreadedExecutor, namespace: str = "",
-                 measure: str = "vision", settle_s: float = 1.0, measure_delay_s: float = 0.4,
+                 measure: str = "vision", settle_s: float = 0.5, measure_delay_s: float = 0.4,
                  hat_offset: tuple[float, float] = (SIM_HAT_FORWARD_OFFSET, 0.0),
                  health_check=None):
         """health_check: optional callable returning a reason (str) when the stack is known dead; it is
@@ -143,6 +144,8 @@ class RosTrialClient:
         self._set_genome(genome, deadline)
         self._set_try_seed(try_seed, deadline)
         for attempt in range(START_ATTEMPTS):
+            if attempt:   # the refused walk left the controller idle; the first attempt's idle is above
+                self._call(self.motion_reset, Trigger.Request(), deadline)
             reset_ns, start_ns, status = self._reset_and_walk(primitive, target, deadline)
             if status["state"] != "rejected":
                 break
@@ -158,7 +161,6 @@ class RosTrialClient:
         return TryOutcome(status["state"], elapsed, travel, self.measure, note)
 
     def _reset_and_walk(self, primitive: str, target: float, deadline: float) -> tuple[int, int, dict]:
-        self._call(self.motion_reset, Trigger.Request(), deadline)
         self._poses.clear()     # poses of this try only (stamps keep increasing across resets)
         self._images_seen.clear()
         answer = self._call(self.sim_reset, Trigger.Request(), deadline)
