@@ -32,10 +32,10 @@ from ak_motion.loci import LOCI, BY_NAME, GenomeError, check_value
 from ak_motion.walk_controller import (ACCEPTED, CommandRefused, Reading, WALKING, WalkController)
 from nao_sim_node.joints import JOINT_NAMES, NUM_JOINTS, STAND_INIT_POSITIONS
 from nao_sim_node.ros_main import run_node
-from nao_sim_node.lockstep_io import LOCKSTEP_QOS, SENSOR_QOS, PolledSubscription, stamp_to_ns
+from nao_sim_node.lockstep_io import LOCKSTEP_QOS, SENSOR_QOS, PolledServices, PolledSubscription, stamp_to_ns
 
 STATUS_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
-SERVICE_EVERY = 5           # ticks between executor passes (~0.2 ms each) while states stream in
+SERVICE_EVERY = 5           # answered ticks between service polls while states stream in
 STATUS_PERIOD_S = 0.5       # sim s between status messages while walking
 UNSYNCED_AFTER = 10         # imu misses in a row after which the IMU counts as unsynchronised
 
@@ -80,6 +80,7 @@ class AkMotionNode(Node):
         self.walk_commands = PolledSubscription(self, PoseStamped, "walk_command", 10, self._on_walk_command)
         self.create_service(Trigger, "~/abort", self._on_abort)
         self.create_service(Trigger, "~/reset", self._on_reset)
+        self.requests = PolledServices(self)
         self.get_logger().info("ak_motion ready: 36 loci as parameters, waiting for joint_states and imu")
 
     # ---------------------------------------------------------------- genome
@@ -268,10 +269,9 @@ class AkMotionNode(Node):
                 self.imu.poll()
             if self.try_tick() and self.ticks % SERVICE_EVERY:
                 continue
-            executor.spin_once(timeout_sec=0.0)
-            # The executor pass may have taken the newest state through the callback: answer it now,
-            # or nothing would wake the wait above until the sim's lock-step timeout.
-            self.try_tick()
+            # Services and walk commands are taken here, not by an executor (lockstep_io.PolledServices).
+            self.requests.serve()
+            self.walk_commands.poll()
 
 
 def primitive_from_goal(msg: PoseStamped) -> tuple[str, float]:

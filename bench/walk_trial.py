@@ -3,8 +3,8 @@
 
 Part 1 (side by side in one run): rounds alternate the in-process trial (nao_evo.inprocess_trial.run_trial:
 world core + WalkController, no ROS) and the same trial over ROS (nao_sim_node + ak_motion as real
-processes in lock-step, camera off, one RosTrialClient try measured from ground truth). Medians and
-their ratio (target <= 1.3). While the in-process trial runs, the stack is frozen (sim in `realtime`
+processes in lock-step, camera off, one RosTrialClient try measured from ground truth). Medians, the
+ratio of each round and their median (target <= 1.3). While the in-process trial runs, the stack is frozen (sim in `realtime`
 mode, both processes SIGSTOPped) so that an idle lock-step spinning at full speed does not steal the
 CPU from it; it is back in `lockstep` before each ROS try. Lock-step timeouts per ROS try are read from
 the sim's /diagnostics. Then the world step and the controller tick of one in-process walk are timed
@@ -205,7 +205,12 @@ def part1(args, genome: dict) -> None:
     print(f"in-process trial wall time, median of {len(inproc)}: {m_in:.2f} s  (all: "
           f"{', '.join(f'{v:.2f}' for v in inproc)})")
     print(f"ROS-graph trial wall time,  median of {len(ros)}: {m_ros:.2f} s  (all: {', '.join(f'{v:.2f}' for v in ros)})")
-    print(f"ratio ROS / in-process (target <= 1.3): {m_ros / m_in:.2f}")
+    # Host speed drifts between rounds (seen: the same in-process trial 1.03-1.91 s in one session); the
+    # two trials of a round run seconds apart, so the median of the per-round ratios is the steadier estimate.
+    per_round = [r / i for r, i in zip(ros, inproc)]
+    print(f"per-round ratios ROS / in-process: {', '.join(f'{v:.2f}' for v in per_round)}")
+    print(f"ratio ROS / in-process (target <= 1.3): {statistics.median(per_round):.2f} (median of the per-round "
+          f"ratios; ratio of the medians {m_ros / m_in:.2f})")
     print(f"lock-step timeouts during the counted ROS tries: {sum(ros_timeouts)} "
           f"(each ~{stack.lockstep_timeout:g} s of wall time)")
     fixed = [w - t * stack.lockstep_timeout for w, t in zip(ros, ros_timeouts)]

@@ -15,7 +15,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from .joints import JOINT_NAMES, STAND_INIT_POSITIONS
-from .lockstep_io import LOCKSTEP_QOS, PolledSubscription
+from .lockstep_io import LOCKSTEP_QOS, PolledServices, PolledSubscription
 from .ros_main import run_node
 
 
@@ -33,6 +33,7 @@ class HoldPostureNode(Node):
         self.answered = 0
         self.pub = self.create_publisher(JointState, "joint_commands", LOCKSTEP_QOS)
         self.states = PolledSubscription(self, JointState, "joint_states", LOCKSTEP_QOS, self._on_state)
+        self.requests = PolledServices(self)
 
     def _on_state(self, msg: JointState) -> None:
         self.command.header.stamp = msg.header.stamp
@@ -50,11 +51,10 @@ class HoldPostureNode(Node):
 
     def run(self, executor: SingleThreadedExecutor) -> None:
         while rclpy.ok():
-            # Parameter requests are served every 50 answers or when the states pause (an executor
-            # pass costs ~0.2 ms, a lock-step tick budget is ~1.5 ms).
-            if self.states.wait(0.05) and self.states.poll() and self.answered % 50:
+            # Parameter requests are served every 10 answers or when the states pause.
+            if self.states.wait(0.05) and self.states.poll() and self.answered % 10:
                 continue
-            executor.spin_once(timeout_sec=0.0)
+            self.requests.serve()
 
 
 def main(args=None) -> int:

@@ -64,6 +64,31 @@ class PolledSubscription:
         node.destroy_subscription(self.subscription)
 
 
+class PolledServices:
+    """Serves a node's waiting service requests without an executor: take, call, respond.
+
+    An executor pass costs ~0.2 ms and serves one ready entity of its last wait, which may be stale
+    (rclpy keeps yielding what one wait found across spin_once calls): a loop that takes its messages
+    itself and spins now and then answers services late (a reset took 37 ms median, up to 175 ms, at
+    one pass every 10 ticks). This asks each service directly, a few microseconds each when none
+    waits. Made after the node's last service was created; callbacks must be plain functions."""
+
+    def __init__(self, node: Node):
+        self._services = list(node.services)
+
+    def serve(self) -> int:
+        served = 0
+        for srv in self._services:
+            while True:
+                with srv.handle:
+                    request, header = srv.handle.service_take_request(srv.srv_type.Request)
+                if header is None:
+                    break
+                srv.send_response(srv.callback(request, srv.srv_type.Response()), header)
+                served += 1
+        return served
+
+
 class RateGate:
     """Publishing at a rate in sim time: due() is True at the first tick at/after each period's start
     (rate <= 0: never; a rate at or above the tick rate: every tick). restart() after a reset."""

@@ -31,14 +31,15 @@ from .commands import CommandRejected, CommandValidator, JointCommand
 from .floors import floor_names
 from .lab_camera import CameraModel
 from .joints import JOINT_NAMES, STAND_INIT_POSITIONS, JointLimits
-from .lockstep_io import COMMAND_QOS, LOCKSTEP_QOS, PolledSubscription, RateGate, stamp_to_ns, wait_until
+from .lockstep_io import (COMMAND_QOS, LOCKSTEP_QOS, PolledServices, PolledSubscription, RateGate, stamp_to_ns,
+                          wait_until)
 from .ros_main import ConfigError, run_node
 from .ros_messages import StateMessages, camera_messages
 from .variation import TryVariation
 from .world import NaoWorld
 
 MODES = ("lockstep", "realtime")
-SERVICE_EVERY = 10
+SERVICE_EVERY = 5
 CAMERA_QOS = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
 
 
@@ -100,6 +101,7 @@ class NaoSimNode(Node):
         self.commands = PolledSubscription(self, JointState, "joint_commands", COMMAND_QOS, self._on_command)
         self.create_service(Trigger, "reset", self._on_reset)
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.requests = PolledServices(self)
 
         self.image_msg, self.info_msg = camera_messages(self.world.camera_model, self.msgs.clock.clock)
         self.camera_gate, self.truth_gate, self.clock_gate = RateGate(), RateGate(), RateGate()
@@ -369,14 +371,10 @@ class NaoSimNode(Node):
         tick_wall = self.tick_ns * 1e-9
         next_deadline = time.monotonic()
         while rclpy.ok():
-            # Services and parameter requests are served between ticks, so they never see a half-step.
-            # An executor pass costs ~0.2 ms (a third of the lock-step overhead), so in lock-step it runs
-            # every SERVICE_EVERY ticks (0.2 s of sim time, a few ms of wall time).
+            # Services and parameter requests are served between ticks, so they never see a half-step;
+            # every SERVICE_EVERY ticks in lock-step (0.1 s of sim time, ~10 ms of wall time).
             if self.mode != "lockstep" or self.counters.ticks % SERVICE_EVERY == 0:
-                # Commands first: a pass serves one ready entity, and the controller's answer is nearly
-                # always ready, so a request would wait pass after pass behind it.
-                self.commands.poll()
-                executor.spin_once(timeout_sec=0.0)
+                self.requests.serve()
             if self.lockstep_partner():
                 # Pipelined: the controller answers this state while the physics steps the last answer.
                 answered = self.await_answer()
