@@ -5,8 +5,10 @@ Per try, in this order (docs/interfaces.md):
 2. the genome goes to ak_motion over `set_parameters_atomically` (only when it changed);
 3. the sim's `try_seed`, then the world's `reset` (a real robot's bridge: the operator puts it back),
    whose answer carries `stamp_ns`, the time of the first state after it;
-4. a `walk_command` stamped `stamp_ns + settle` (0.5 s): ak_motion takes it at its next tick and starts
-   exactly at that stamp, so a try is deterministic in lock-step;
+4. a `walk_command` stamped `stamp_ns + settle` (1 s: after a reset the torso still moves 1.6 mm/s at
+   0.5 s and 0.02 mm/s at 1 s; default set, try seed 1136656250: started at 0.5 s a walk ended 2.8 cm
+   off, started at 1 s 0.8 cm): ak_motion takes it at its next tick and starts exactly at that stamp, so a try is
+   deterministic in lock-step;
 5. `walk_status` of that command until done / fallen / timeout / aborted;
 6. the travelled pose from two ak_vision `robot_pose` estimates: the last one before the walk's start
    (the reset image, stamp `stamp_ns`, when the camera's period is at least the settle time) and the
@@ -70,7 +72,7 @@ class RosTrialClient:
     """Runs tries on the worker stack under `namespace` ("" for the root namespace)."""
 
     def __init__(self, node: Node, executor: SingleThreadedExecutor, namespace: str = "",
-                 measure: str = "vision", settle_s: float = 0.5, measure_delay_s: float = 0.4,
+                 measure: str = "vision", settle_s: float = 1.0, measure_delay_s: float = 0.4,
                  hat_offset: tuple[float, float] = (SIM_HAT_FORWARD_OFFSET, 0.0),
                  health_check=None):
         """health_check: optional callable returning a reason (str) when the stack is known dead; it is
