@@ -7,6 +7,8 @@ walk facts trap 7, converted here).
 """
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -281,21 +283,20 @@ class NaoWorld:
         return weighted / total
 
     def fault(self) -> str | None:
-        """None while the physics is sane, else what went wrong (NaN, runaway speed, robot flung away)."""
+        """None while the physics is sane, else what went wrong (NaN, runaway speed, robot flung away).
+        Read afresh (not from the sensor cache), in plain Python: it runs every tick (~17 us; 37 us with numpy arrays)."""
         c = self._client
         states = pb.getJointStates(self._robot, self._joint_ids, physicsClientId=c)
-        q = np.array([s[0] for s in states])
-        dq = np.array([s[1] for s in states])
         pos, orn = pb.getBasePositionAndOrientation(self._robot, physicsClientId=c)
         v, w = pb.getBaseVelocity(self._robot, physicsClientId=c)
-        values = np.concatenate([q, dq, pos, orn, v, w])
-        if not np.all(np.isfinite(values)):
+        values = [s[0] for s in states] + [s[1] for s in states] + [*pos, *orn, *v, *w]
+        if not all(map(math.isfinite, values)):
             return "non-finite joint or base state"
-        fastest = int(np.argmax(np.abs(dq)))
-        if abs(dq[fastest]) > MAX_SANE_JOINT_SPEED:
-            return f"joint {JOINT_NAMES[fastest]} at {dq[fastest]:.1f} rad/s"
-        if np.linalg.norm(pos) > MAX_SANE_DISTANCE:
-            return f"torso {np.linalg.norm(pos):.1f} m from the origin"
+        fastest = max(range(NUM_JOINTS), key=lambda i: abs(states[i][1]))
+        if abs(states[fastest][1]) > MAX_SANE_JOINT_SPEED:
+            return f"joint {JOINT_NAMES[fastest]} at {states[fastest][1]:.1f} rad/s"
+        if math.hypot(*pos) > MAX_SANE_DISTANCE:
+            return f"torso {math.hypot(*pos):.1f} m from the origin"
         return None
 
     def is_finite(self) -> bool:
