@@ -17,6 +17,7 @@ import numpy as np
 from ak_motion.fall_detector import tilt_from_quaternion
 from ak_motion.footsteps import check_primitive
 from ak_motion.walk_controller import DONE, FALLEN, TIMEOUT, WalkController
+from nao_evo.trial_params import START_SETTLE_S
 from nao_sim_node.variation import TryVariation
 from nao_sim_node.world import NaoWorld
 
@@ -83,11 +84,13 @@ def run_trial(genome: Mapping[str, float], primitive: str, target: float, floor:
     start = world.ground_truth()
     p0, yaw0 = start.position.copy(), _yaw(start.orientation)
     controller.tick(world.sensors())
-    controller.command(primitive, target)
     fell = False
     settle_ticks = int(round(SETTLE_S / world.control_dt))
-    limit = timeout_s + SETTLE_S + 1.0
+    start_tick = int(round(START_SETTLE_S / world.control_dt))   # stand still first, as over ROS
+    limit = START_SETTLE_S + timeout_s + SETTLE_S + 1.0
     while world.time < limit:
+        if world.tick == start_tick:
+            controller.command(primitive, target)
         command = controller.tick(world.sensors())
         # As in the sim node's lock-step, a command drives the joints from the next tick on: this step
         # runs the previous tick's command (StandInit, as reset left it, at the first tick).

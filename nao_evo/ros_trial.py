@@ -5,9 +5,8 @@ Per try, in this order (docs/interfaces.md):
 2. the genome goes to ak_motion over `set_parameters_atomically` (only when it changed);
 3. the sim's `try_seed`, then the world's `reset` (a real robot's bridge: the operator puts it back),
    whose answer carries `stamp_ns`, the time of the first state after it;
-4. a `walk_command` stamped `stamp_ns + settle` (1 s: after a reset the torso still moves 1.6 mm/s at
-   0.5 s and 0.02 mm/s at 1 s; default set, try seed 1136656250: started at 0.5 s a walk ended 2.8 cm
-   off, started at 1 s 0.8 cm): ak_motion takes it at its next tick and starts exactly at that stamp, so a try is
+4. a `walk_command` stamped `stamp_ns + settle` (trial_params.START_SETTLE_S, 1 s: the robot is at rest;
+   default set, try seed 1136656250: started at 0.5 s a walk ended 2.8 cm off, started at 1 s 0.8 cm): ak_motion takes it at its next tick and starts exactly at that stamp, so a try is
    deterministic in lock-step;
 5. `walk_status` of that command until done / fallen / timeout / aborted;
 6. the travelled pose from two ak_vision `robot_pose` estimates: the last one before the walk's start
@@ -39,6 +38,7 @@ from ak_motion.node import goal_for
 from ak_motion.walk_controller import yaw_from_quaternion
 from ak_vision.markers import SIM_HAT_FORWARD_OFFSET
 from ak_vision.travel_tracker import Travel, TravelTracker
+from nao_evo.trial_params import START_SETTLE_S
 from nao_sim_node.lockstep_io import ns_to_stamp, stamp_to_ns
 
 TERMINAL = ("done", "fallen", "timeout", "aborted")
@@ -72,7 +72,7 @@ class RosTrialClient:
     """Runs tries on the worker stack under `namespace` ("" for the root namespace)."""
 
     def __init__(self, node: Node, executor: SingleThreadedExecutor, namespace: str = "",
-                 measure: str = "vision", settle_s: float = 1.0, measure_delay_s: float = 0.4,
+                 measure: str = "vision", settle_s: float = START_SETTLE_S, measure_delay_s: float = 0.4,
                  hat_offset: tuple[float, float] = (SIM_HAT_FORWARD_OFFSET, 0.0),
                  health_check=None):
         """health_check: optional callable returning a reason (str) when the stack is known dead; it is

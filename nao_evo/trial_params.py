@@ -8,6 +8,12 @@ from typing import Any, Mapping
 from nao_evo.controllers import ControllerTarget, check_controller
 
 
+# Sim seconds a try stands in StandInit after the reset before the walk starts, in process and over
+# ROS alike: a reset robot is at rest by then (torso 1.6 mm/s at 0.5 s, 0.02 mm/s at 1 s), and over
+# ROS the walk command reaches ak_motion well before it.
+START_SETTLE_S = 1.0
+
+
 @dataclass(frozen=True)
 class TrialParams:
     tries: int = 3                      # m: consecutive tries per individual (paper: 3)
