@@ -4,7 +4,9 @@ The node only translates: the world core (nao_sim_node.world) does the physics; 
 readings, feeds it validated commands and owns the tick loop. In lock-step mode the world advances tick
 k when the controller has answered the state of tick k-1 (its command carries that state's stamp) and
 steps it with that answer, so controller and physics run at the same time; or after `lockstep_timeout`
-seconds of wall time with the last command (counted), so a dead controller never freezes the simulation. In realtime mode ticks follow the wall clock.
+seconds of wall time with the last command (counted), so a dead controller never freezes the
+simulation. In realtime mode ticks follow the wall clock. The executor is never spun: services are
+polled between ticks (lockstep_io.PolledServices) and commands taken directly.
 """
 from __future__ import annotations
 
@@ -175,8 +177,9 @@ class NaoSimNode(Node):
 
     def _params(self) -> dict:
         names = ("floor", "friction", "seed", "try_seed", "physics_rate", "control_rate", "mode",
-                 "lockstep_timeout", "camera_rate", "ground_truth_rate", "clock_rate", "camera_width", "camera_height", "camera_hfov", "camera_x",
-                 "camera_y", "camera_z", "initial_stiffness", "report_period")
+                 "lockstep_timeout", "camera_rate", "ground_truth_rate", "clock_rate", "camera_width",
+                 "camera_height", "camera_hfov", "camera_x", "camera_y", "camera_z", "initial_stiffness",
+                 "report_period")
         return {n: self.get_parameter(n).value for n in names}
 
     def _on_set_parameters(self, params) -> SetParametersResult:

@@ -33,6 +33,7 @@ def scripted(k: int) -> list[float]:
 class ScriptedController:
     def __init__(self, node):
         self.node = node
+        self.script = scripted        # tick index since the reset -> the positions to answer with
         self.reset_ns: int | None = None
         self.by_stamp: dict[int, list[float]] = {}   # every state since the reset was asked for
         self.pub = node.create_publisher(JointState, "/d0/joint_commands", 10)
@@ -51,7 +52,7 @@ class ScriptedController:
         self.by_stamp[ns] = list(msg.position) + list(msg.velocity)
         k = None if self.reset_ns is None or ns < self.reset_ns else (ns - self.reset_ns) // TICK_NS
         # (Before the reset's answer only its first state can come: scripted(0) is StandInit too.)
-        cmd = JointState(name=list(JOINT_NAMES), position=scripted(k or 0) if k is not None else
+        cmd = JointState(name=list(JOINT_NAMES), position=self.script(k or 0) if k is not None else
                          list(STAND_INIT_POSITIONS), effort=[1.0] * len(JOINT_NAMES))
         cmd.header.stamp = msg.header.stamp
         self.pub.publish(cmd)
@@ -101,3 +102,25 @@ def test_same_seed_and_commands_give_identical_joint_states(lockstep_sim):
 def test_another_try_seed_gives_another_run(lockstep_sim):
     _, node, controller = lockstep_sim
     assert _run(node, controller, try_seed=7) != _run(node, controller, try_seed=8)
+
+
+def test_a_command_acts_one_control_period_after_the_state_it_answers(lockstep_sim):
+    """docs/interfaces.md: the answer to the state of tick k drives the joints over [t_k+1, t_k+2], so the
+    first state that can show it is tick k+2 (pipelined lock-step, like the DCM's one-cycle delay)."""
+    _, node, controller = lockstep_sim
+    head, k_step = JOINT_NAMES.index("HeadYaw"), 30
+
+    def head_step(k: int) -> list[float]:
+        q = list(STAND_INIT_POSITIONS)
+        q[head] = 0.5 if k >= k_step else 0.0
+        return q
+    controller.script = head_step
+    try:
+        states = _run(node, controller, try_seed=7)
+    finally:
+        controller.script = scripted
+    yaw = [states[k][head] for k in range(TICKS)]
+    # (try seed 7 adds 0.0005 rad of encoder noise)
+    assert abs(yaw[k_step + 1] - yaw[k_step]) < 0.005, yaw[k_step - 2:k_step + 4]  # still the old command
+    assert yaw[k_step + 2] - yaw[k_step + 1] > 0.02, yaw[k_step - 2:k_step + 4]   # the answer to k_step acts
+    assert abs(yaw[-1] - 0.5) < 0.05                                               # and is reached
