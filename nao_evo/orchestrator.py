@@ -67,9 +67,12 @@ class GaOrchestratorNode(Node):
         self.declare_parameter("initial_population", "preset", d(description=(
             "generation 0: random (Algorithm 1's randomPopulation), with_default (the default set plus random "
             "ones), or preset (quick: with_default, paper: random)")))
-        self.declare_parameter("camera_rate", StackConfig.camera_rate, d(description="lab camera Hz (sim time) of started stacks"))
-        self.declare_parameter("camera_width", StackConfig.camera_width, d(description="lab camera width of started stacks [px]"))
-        self.declare_parameter("camera_height", StackConfig.camera_height, d(description="lab camera height of started stacks [px]"))
+        self.declare_parameter("camera_rate", StackConfig.camera_rate,
+                               d(description="lab camera Hz (sim time) of started stacks"))
+        self.declare_parameter("camera_width", StackConfig.camera_width,
+                               d(description="lab camera width of started stacks [px]"))
+        self.declare_parameter("camera_height", StackConfig.camera_height,
+                               d(description="lab camera height of started stacks [px]"))
         self.declare_parameter("log_dir", "", d(description="worker stack logs; default <db without .sqlite>_logs"))
         self.declare_parameter("stack_prefix", "w", d(description="started stacks are namespaces /<prefix>0, /<prefix>1, ..."))
         self.declare_parameter("default_set", "", d(description=(

@@ -284,7 +284,8 @@ class NaoWorld:
 
     def fault(self) -> str | None:
         """None while the physics is sane, else what went wrong (NaN, runaway speed, robot flung away).
-        Read afresh (not from the sensor cache), in plain Python: it runs every tick (~17 us; 37 us with numpy arrays)."""
+        Read afresh (not from the sensor cache), in plain Python: it runs every tick (~17 us; 37 us with
+        numpy arrays)."""
         c = self._client
         states = pb.getJointStates(self._robot, self._joint_ids, physicsClientId=c)
         pos, orn = pb.getBasePositionAndOrientation(self._robot, physicsClientId=c)
