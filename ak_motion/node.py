@@ -178,7 +178,11 @@ class AkMotionNode(Node):
             if imu is None:
                 imu = self.imu_by_stamp[max(self.imu_by_stamp)] if self.imu_by_stamp else None
                 if imu is None:
-                    return False
+                    # No IMU at all yet (start-up: its subscription matched after joint_states'): the state
+                    # is answered with the last command, untouched by the controller, so the lock-stepping
+                    # sim is not held up for its timeout (seen: 1 stack start in 6 stalled 5 s).
+                    self._answer_without_tick(joints)
+                    return True
                 self.imu_misses += 1
                 self.imu_misses_in_row += 1
                 self.get_logger().warn(f"no imu stamped like joint_states ({self.imu_misses} so far): answering "
@@ -201,6 +205,15 @@ class AkMotionNode(Node):
         self.ticks += 1
         self._report_state(stamp_ns)
         return True
+
+    def _answer_without_tick(self, joints: JointState) -> None:
+        self.tick_stamp_ns = stamp_to_ns(joints.header.stamp)
+        if not self.command_msg.position:          # nothing sent yet: hold StandInit, stiffness unchanged
+            self.command_msg.position = STAND_INIT_POSITIONS.tolist()
+        self.command_msg.header.stamp = joints.header.stamp
+        self.pub_commands.publish(self.command_msg)
+        self.get_logger().warn("a joint state came before any imu: answered with the last command",
+                               throttle_duration_sec=10.0)
 
     def _reading(self, stamp_ns: int, joints: JointState, imu: Imu) -> Reading | None:
         """The controller's input, or None (logged, counted, not answered) for a malformed message."""
