@@ -38,7 +38,7 @@ from ak_motion.node import goal_for
 from ak_motion.walk_controller import yaw_from_quaternion
 from ak_vision.markers import SIM_HAT_FORWARD_OFFSET
 from ak_vision.travel_tracker import Travel, TravelTracker
-from nao_evo.trial_params import START_SETTLE_S
+from nao_evo.trial_params import MEASURE_DELAY_S, START_SETTLE_S
 from nao_sim_node.lockstep_io import ns_to_stamp, stamp_to_ns
 
 TERMINAL = ("done", "fallen", "timeout", "aborted")
@@ -72,7 +72,7 @@ class RosTrialClient:
     """Runs tries on the worker stack under `namespace` ("" for the root namespace)."""
 
     def __init__(self, node: Node, executor: SingleThreadedExecutor, namespace: str = "",
-                 measure: str = "vision", settle_s: float = START_SETTLE_S, measure_delay_s: float = 0.4,
+                 measure: str = "vision", settle_s: float = START_SETTLE_S, measure_delay_s: float = MEASURE_DELAY_S,
                  hat_offset: tuple[float, float] = (SIM_HAT_FORWARD_OFFSET, 0.0),
                  health_check=None):
         """health_check: optional callable returning a reason (str) when the stack is known dead; it is

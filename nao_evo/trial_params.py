@@ -12,6 +12,8 @@ from nao_evo.controllers import ControllerTarget, check_controller
 # ROS alike: a reset robot is at rest by then (torso 1.6 mm/s at 0.5 s, 0.02 mm/s at 1 s), and over
 # ROS the walk command reaches ak_motion well before it.
 START_SETTLE_S = 1.0
+# Sim seconds after the walk's end before the end pose is taken over ROS (the first image at or after it).
+MEASURE_DELAY_S = 0.4
 
 
 @dataclass(frozen=True)
