@@ -68,7 +68,8 @@ class GaOrchestratorNode(Node):
             "generation 0: random (Algorithm 1's randomPopulation), with_default (the default set plus random "
             "ones), or preset (quick: with_default, paper: random)")))
         self.declare_parameter("camera_rate", StackConfig.camera_rate,
-                               d(description="lab camera Hz (sim time) of started stacks"))
+                               d(description="periodic lab camera images per second (sim time) of started "
+                                             "stacks; 0 = only the two a try needs (after the reset, at the end)"))
         self.declare_parameter("camera_width", StackConfig.camera_width,
                                d(description="lab camera width of started stacks [px]"))
         self.declare_parameter("camera_height", StackConfig.camera_height,

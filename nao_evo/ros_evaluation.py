@@ -76,7 +76,8 @@ class _Worker(threading.Thread):
         executor.add_node(node)
         settings = self.pool.settings
         client = RosTrialClient(node, executor, self.namespace, measure=settings.measure,
-                                health_check=self._health)
+                                health_check=self._health,
+                                camera_shots=self.stack is not None and self.stack.config.camera_shots)
         try:
             if self.stack is not None:
                 self.stack.start()

@@ -10,8 +10,8 @@ Per try, in this order (docs/interfaces.md):
    deterministic in lock-step;
 5. `walk_status` of that command until done / fallen / timeout / aborted;
 6. the travelled pose from two ak_vision `robot_pose` estimates: the last one before the walk's start
-   (the reset image, stamp `stamp_ns`, when the camera's period is at least the settle time) and the
-   first one at least `measure_delay` after the walk ended.
+   (the reset image, stamp `stamp_ns`) and the first one at least `measure_delay` after the walk ended
+   (with camera_shots, the one image the try asks the sim for at exactly that time).
 Nothing here reads simulator ground truth unless `measure="ground_truth"` is asked for (a diagnostic
 of the simulator, never the fitness of a run).
 """
@@ -74,9 +74,12 @@ class RosTrialClient:
     def __init__(self, node: Node, executor: SingleThreadedExecutor, namespace: str = "",
                  measure: str = "vision", settle_s: float = START_SETTLE_S, measure_delay_s: float = MEASURE_DELAY_S,
                  hat_offset: tuple[float, float] = (SIM_HAT_FORWARD_OFFSET, 0.0),
-                 health_check=None):
+                 health_check=None, camera_shots: bool = False):
         """health_check: optional callable returning a reason (str) when the stack is known dead; it is
-        polled while waiting so a dead process is noticed at once, not after the timeout."""
+        polled while waiting so a dead process is noticed at once, not after the timeout.
+        camera_shots (vision only): the sim renders no periodic images but one after each reset
+        (`camera_on_reset`) and one on request (`camera_shot_ns`), which the try asks for at the walk's
+        end + measure delay; without it the camera's own rate is relied on (a real lab camera)."""
         if measure not in MEASURES:
             raise ValueError(f"measure must be one of {', '.join(MEASURES)}, got {measure!r}")
         self.node, self.executor = node, executor
@@ -86,6 +89,7 @@ class RosTrialClient:
         self.settle_ns = int(settle_s * 1e9)
         self.measure_delay_ns = int(measure_delay_s * 1e9)
         self.hat_offset = hat_offset if measure == "vision" else (0.0, 0.0)
+        self.camera_shots = camera_shots and measure == "vision"
         self._genome: dict | None = None
         self._statuses: list[dict] = []
         self._poses: dict[int, _Pose] = {}
@@ -133,9 +137,21 @@ class RosTrialClient:
             if not client.wait_for_service(timeout_sec=max(0.1, deadline - time.monotonic())):
                 raise WorkerError(f"{self.namespace}: service {client.srv_name} not available after {timeout_s:g} s")
         self._spin_until(lambda: self.walk_pub.get_subscription_count() > 0, deadline, "ak_motion's walk_command")
-        # The reset image of the first try must not be lost to discovery: wait for the measurement to flow.
+        # The reset image of the first try must not be lost to discovery: wait for the measurement to flow
+        # (with camera shots, images come only after a reset: one is made).
         self._images_seen.clear()
-        self._spin_until(lambda: self._images_seen, deadline, f"a first {self.measure} measurement")
+        what = f"a first {self.measure} measurement"
+        if not self.camera_shots:
+            self._spin_until(lambda: self._images_seen, deadline, what)
+            return
+        while True:   # a reset image sent before ak_vision's subscription matched is lost: reset again
+            self._call(self.sim_reset, Trigger.Request(), deadline)
+            try:
+                self._spin_until(lambda: self._images_seen, min(deadline, time.monotonic() + 2.0), what)
+                return
+            except WorkerError:
+                if time.monotonic() >= deadline:
+                    raise
 
     def run_try(self, genome: Mapping[str, float], primitive: str, target: float, try_seed: int,
                 timeout_s: float) -> TryOutcome:
@@ -146,21 +162,31 @@ class RosTrialClient:
         self._set_genome(genome, deadline)
         self._set_try_seed(try_seed, deadline)
         for attempt in range(START_ATTEMPTS):
-            if attempt:   # the refused walk left the controller idle; the first attempt's idle is above
+            last = attempt + 1 == START_ATTEMPTS
+            if attempt:   # a repeated attempt: idle the controller again (the first attempt's idle is above)
                 self._call(self.motion_reset, Trigger.Request(), deadline)
             reset_ns, start_ns, status = self._reset_and_walk(primitive, target, deadline)
-            if status["state"] != "rejected":
-                break
-            if "has passed" not in status["message"] or attempt + 1 == START_ATTEMPTS:
-                raise WorkerError(f"{self.namespace}: walk_command rejected: {status['message']}")
-            # The sim outran the command (a loaded machine): the same reset and settle again, so the
-            # try stays what it would have been.
-        end_ns = int(status["end_stamp_ns"] or 0) or int(status["stamp_ns"])
-        elapsed = float(status["elapsed_s"] or 0.0)
-        if status["state"] != "done":  # a fall, timeout or abort scores the worst value: nothing to measure
-            return TryOutcome(status["state"], elapsed, None, self.measure, "not measured: the walk did not finish")
-        travel, note = self._measure(reset_ns, start_ns, end_ns + self.measure_delay_ns, deadline)
-        return TryOutcome(status["state"], elapsed, travel, self.measure, note)
+            if status["state"] == "rejected":
+                if "has passed" not in status["message"] or last:
+                    raise WorkerError(f"{self.namespace}: walk_command rejected: {status['message']}")
+                # The sim outran the command (a loaded machine): the same reset and settle again, so the
+                # try stays what it would have been.
+                continue
+            end_ns = int(status["end_stamp_ns"] or 0) or int(status["stamp_ns"])
+            elapsed = float(status["elapsed_s"] or 0.0)
+            if status["state"] != "done":  # a fall, timeout or abort scores the worst value: nothing to measure
+                return TryOutcome(status["state"], elapsed, None, self.measure, "not measured: the walk did not finish")
+            after_ns = end_ns + self.measure_delay_ns
+            if self.camera_shots:
+                self._set_sim_param("camera_shot_ns", ParameterValue(
+                    type=ParameterType.PARAMETER_INTEGER, integer_value=after_ns), deadline)
+            travel, note, image_ns = self._measure(reset_ns, start_ns, after_ns, deadline)
+            if self.camera_shots and image_ns != after_ns and not last:
+                # The request reached the sim after that time (a loaded machine): the image is later than
+                # the try's own; the same try again, so that it stays deterministic.
+                continue
+            return TryOutcome(status["state"], elapsed, travel, self.measure, note)
+        raise AssertionError("unreachable: the last attempt returns or raises")
 
     def _reset_and_walk(self, primitive: str, target: float, deadline: float) -> tuple[int, int, dict]:
         self._poses.clear()     # poses of this try only (stamps keep increasing across resets)
@@ -200,16 +226,16 @@ class RosTrialClient:
         except WorkerError:
             pass
         if first not in self._poses:
-            return None, f"the markers were not visible in the first image after the walk (stamp_ns={first})"
+            return None, f"the markers were not visible in the first image after the walk (stamp_ns={first})", first
         end_key = first
         before = [s for s in self._poses if reset_ns <= s < start_ns]
         if not before:
-            return None, f"no {self.measure} pose between the reset and the walk's start"
+            return None, f"no {self.measure} pose between the reset and the walk's start", first
         tracker = TravelTracker(self.hat_offset)
         tracker.set_reference(self._poses[max(before)])
         for stamp in sorted(s for s in self._poses if max(before) < s <= end_key):
             tracker.update(self._poses[stamp])   # unwraps the heading through a turn
-        return tracker.travel(), ""
+        return tracker.travel(), "", first
 
     def _set_genome(self, genome: Mapping[str, float], deadline: float) -> None:
         genome = dict(genome)
@@ -222,11 +248,14 @@ class RosTrialClient:
         self._genome = genome
 
     def _set_try_seed(self, try_seed: int, deadline: float) -> None:
-        value = ParameterValue(type=ParameterType.PARAMETER_INTEGER, integer_value=int(try_seed))
+        self._set_sim_param("try_seed", ParameterValue(type=ParameterType.PARAMETER_INTEGER,
+                                                       integer_value=int(try_seed)), deadline)
+
+    def _set_sim_param(self, name: str, value: ParameterValue, deadline: float) -> None:
         answer = self._call(self.sim_params, SetParameters.Request(
-            parameters=[Parameter(name="try_seed", value=value)]), deadline)
+            parameters=[Parameter(name=name, value=value)]), deadline)
         if not answer.results[0].successful:
-            raise WorkerError(f"{self.namespace}: try_seed refused: {answer.results[0].reason}")
+            raise WorkerError(f"{self.namespace}: {name} refused: {answer.results[0].reason}")
 
     def forget_genome(self) -> None:
         """After a restart of ak_motion the genome must be sent again."""

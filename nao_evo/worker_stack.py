@@ -39,11 +39,14 @@ STACK_SIM_RATES = {"clock_rate": 10.0, "ground_truth_rate": 10.0}
 @dataclass
 class StackConfig:
     floor: str = "carpet"
-    # Hz of sim time: the reset image and one after the walk suffice; 320 x 240 renders in ~15 ms (640 x 480:
-    # ~60 ms). The orchestrator's defaults are these.
-    camera_rate: float = 1.0
+    # A try needs two images: after the reset and at the walk's end + measure delay. With camera_shots the
+    # sim renders just those (`camera_on_reset`, and `camera_shot_ns` asked for by the try); camera_rate
+    # adds periodic images (Hz of sim time; 0 = none). 320 x 240 renders in ~15 ms (640 x 480: ~60 ms).
+    # The orchestrator's defaults are these.
+    camera_rate: float = 0.0
     camera_width: int = 320
     camera_height: int = 240
+    camera_shots: bool = True
     sim_params: dict = field(default_factory=dict)
     motion_params_file: str | None = None
 
@@ -69,6 +72,7 @@ class WorkerStack:
             # A slow answer (a loaded machine, a new genome's preview gains) is waited for; a dead
             # controller is noticed by the orchestrator's process check long before 5 s.
             params = {"floor": c.floor, "mode": "lockstep", "lockstep_timeout": 5.0, "camera_rate": c.camera_rate,
+                      "camera_on_reset": c.camera_shots,
                       "camera_width": c.camera_width, "camera_height": c.camera_height, "report_period": 30.0,
                       **STACK_SIM_RATES, **c.sim_params}
         else:

@@ -74,6 +74,8 @@ class NaoSimNode(Node):
         self.mode = p["mode"]
         # Read every tick: kept here (set_parameters updates them) rather than looked up each time.
         self.rates = {k: float(p[k]) for k in ("camera_rate", "ground_truth_rate", "clock_rate")}
+        self.camera_on_reset = bool(p["camera_on_reset"])
+        self.shot_ns = int(p["camera_shot_ns"])   # the pending one-image request, -1 = none
         self.tick_ns = int(round(self.world.control_dt * 1e9))   # the world's real period, to the ns
         self.clock_base_ns = 0
         limits = JointLimits.from_urdf()
@@ -156,6 +158,12 @@ class NaoSimNode(Node):
         self.declare_parameter("camera_rate", 5.0, desc(
             "lab camera images per second of sim time [Hz]; 0 disables; rendered only while subscribed",
             fr=(0.0, 60.0)))
+        self.declare_parameter("camera_on_reset", False, desc(
+            "also publish an image at the first tick after every reset (the pose a try starts from)"))
+        self.declare_parameter("camera_shot_ns", -1, desc(
+            "a request for one image at the first tick at or after this sim time [ns] (a time that has passed: "
+            "the next tick); -1 = none; taken once, dropped by a reset (reading it back gives the last request)",
+            ir=(-1, 2**62)))
         self.declare_parameter("ground_truth_rate", 50.0, desc(
             "SIMULATION ONLY: ground_truth messages per second of sim time [Hz]; at or above control_rate: every "
             "tick; 0 disables; published only while subscribed", fr=(0.0, 1000.0)))
@@ -177,7 +185,8 @@ class NaoSimNode(Node):
 
     def _params(self) -> dict:
         names = ("floor", "friction", "seed", "try_seed", "physics_rate", "control_rate", "mode",
-                 "lockstep_timeout", "camera_rate", "ground_truth_rate", "clock_rate", "camera_width",
+                 "lockstep_timeout", "camera_rate", "camera_on_reset", "camera_shot_ns", "ground_truth_rate",
+                 "clock_rate", "camera_width",
                  "camera_height", "camera_hfov", "camera_x", "camera_y", "camera_z", "initial_stiffness",
                  "report_period")
         return {n: self.get_parameter(n).value for n in names}
@@ -196,6 +205,10 @@ class NaoSimNode(Node):
                 self.mode = param.value
             if param.name in self.rates:
                 self.rates[param.name] = float(param.value)
+            if param.name == "camera_on_reset":
+                self.camera_on_reset = bool(param.value)
+            if param.name == "camera_shot_ns":
+                self.shot_ns = int(param.value)
         return SetParametersResult(successful=True)
 
     # ---------------------------------------------------------------- commands and services
@@ -248,6 +261,7 @@ class NaoSimNode(Node):
         self.command = self._stand_command()
         self.inbox.clear()
         self.last_state_ns = None
+        self.shot_ns = -1
         self.counters.resets += 1
         for gate in (self.camera_gate, self.truth_gate, self.clock_gate):
             gate.restart(self.clock_base_ns)
@@ -281,7 +295,12 @@ class NaoSimNode(Node):
         return stamp_ns
 
     def _maybe_publish_camera(self, stamp_ns: int) -> None:
-        if not self.camera_gate.due(stamp_ns, self.rates["camera_rate"]):
+        periodic = self.camera_gate.due(stamp_ns, self.rates["camera_rate"])
+        on_reset = self.camera_on_reset and self.world_ticks == 0
+        shot = 0 <= self.shot_ns <= stamp_ns
+        if shot:
+            self.shot_ns = -1
+        if not (periodic or on_reset or shot):
             return
         if self.pub_image.get_subscription_count() == 0 and self.pub_info.get_subscription_count() == 0:
             return

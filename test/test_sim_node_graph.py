@@ -144,3 +144,46 @@ def test_unknown_floor_refuses_to_start(tmp_path):
     assert proc.returncode == 2
     out = proc.stdout + proc.stderr
     assert "ice" in out and "carpet" in out and "parquet" in out
+
+
+def _set_sim_params(node, **values) -> list:
+    from rcl_interfaces.msg import Parameter
+    from rcl_interfaces.srv import SetParameters
+    from rclpy.parameter import Parameter as RclpyParameter
+    client = node.create_client(SetParameters, "/w0/nao_sim/set_parameters")
+    try:
+        assert client.wait_for_service(timeout_sec=10.0)
+        params = [Parameter(name=k, value=RclpyParameter(k, value=v).get_parameter_value()) for k, v in values.items()]
+        future = client.call_async(SetParameters.Request(parameters=params))
+        assert spin_until(node, future.done, 10.0)
+        return future.result().results
+    finally:
+        node.destroy_client(client)
+
+
+def test_camera_images_after_each_reset_and_on_request(graph):
+    """camera_rate 0 + camera_on_reset + camera_shot_ns: exactly the images a try asks for, at its stamps."""
+    sim, _, node = graph
+    assert all(r.successful for r in _set_sim_params(node, camera_rate=0.0, camera_on_reset=True))
+    stamps: list[int] = []
+    sub = node.create_subscription(Image, "/w0/camera/image_raw",
+                                   lambda m: stamps.append(m.header.stamp.sec * 10**9 + m.header.stamp.nanosec), 10)
+    reset = node.create_client(Trigger, "/w0/reset")
+    try:
+        assert spin_until(node, lambda: sub.get_publisher_count() > 0, 10.0) and reset.wait_for_service(timeout_sec=10.0)
+        spin_until(node, lambda: False, 1.0)            # the periodic images of before are through
+        future = reset.call_async(Trigger.Request())
+        assert spin_until(node, future.done, 10.0)
+        reset_ns = int(future.result().message.split("stamp_ns=")[1].split()[0].rstrip(","))
+        assert spin_until(node, lambda: reset_ns in stamps, 20.0), (reset_ns, stamps[-5:], sim.output())
+        shot_ns = reset_ns + 2_000_000_000               # 2 s of sim time ahead (~0.2 s of wall time)
+        assert all(r.successful for r in _set_sim_params(node, camera_shot_ns=shot_ns))
+        assert spin_until(node, lambda: shot_ns in stamps, 20.0), (shot_ns, stamps[-5:])
+        assert not [s for s in stamps if reset_ns < s < shot_ns]         # nothing periodic in between
+        passed = reset_ns                                # a time that has passed: the next tick
+        assert all(r.successful for r in _set_sim_params(node, camera_shot_ns=passed))
+        assert spin_until(node, lambda: stamps[-1] > shot_ns, 20.0), stamps[-5:]
+    finally:
+        node.destroy_subscription(sub)
+        node.destroy_client(reset)
+        _set_sim_params(node, camera_rate=2.0, camera_on_reset=False)
