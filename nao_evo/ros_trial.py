@@ -184,6 +184,8 @@ class RosTrialClient:
             if self.camera_shots and image_ns != after_ns and not last:
                 # The request reached the sim after that time (a loaded machine): the image is later than
                 # the try's own; the same try again, so that it stays deterministic.
+                self.node.get_logger().warn(f"{self.namespace}: end image asked for t={after_ns * 1e-9:.2f} s came "
+                                            f"at t={(image_ns or 0) * 1e-9:.2f} s; the try runs again")
                 continue
             return TryOutcome(status["state"], elapsed, travel, self.measure, note)
         raise AssertionError("unreachable: the last attempt returns or raises")
