@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.ndimage import gaussian_filter
+from scipy.optimize import brentq
 
 from .camera_model import PinholeCamera, rpy_matrix
 from .markers import MarkerGeometry
@@ -98,3 +99,17 @@ def _render_roi(camera: PinholeCamera, centre: np.ndarray, rot: np.ndarray, geom
     colour *= light
     h, w = v1 - v0 + 1, u1 - u0 + 1
     return colour.reshape(h, s, w, s, 3).mean(axis=(1, 3))
+
+
+def cover_disc(img: np.ndarray, centre_px, radius_px: float, fraction: float, angle: float,
+               rgb=(70, 70, 70)) -> np.ndarray:
+    """A copy of `img` with `fraction` of a disc's area (centre (u, v), radius in px) hidden behind a
+    straight edge (an arm) coming from direction `angle` [rad] in the image."""
+    # The chord at signed distance c * r from the centre cuts off this share of the disc's area.
+    chord = brentq(lambda c: (math.acos(c) - c * math.sqrt(1 - c * c)) / math.pi - fraction, -1.0, 1.0)
+    vv, uu = np.mgrid[0:img.shape[0], 0:img.shape[1]]
+    du, dv = uu - centre_px[0], vv - centre_px[1]
+    beyond = du * math.cos(angle) + dv * math.sin(angle) >= chord * radius_px
+    out = img.copy()
+    out[beyond & (du ** 2 + dv ** 2 <= (1.5 * radius_px) ** 2)] = rgb
+    return out

@@ -19,14 +19,13 @@ from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PoseWithCovarianceStamped
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
-from scipy.optimize import brentq
 from sensor_msgs.msg import CameraInfo, Image
 from std_srvs.srv import Trigger
 
 from ak_vision.camera_model import CameraPose, PinholeCamera, lab_camera_intrinsics
 from ak_vision.markers import SIM_HAT_FORWARD_OFFSET, MarkerGeometry
 from ak_vision.pose_estimator import Estimate, MarkerPoseEstimator
-from ak_vision.synthetic_scene import HatPose, render_hat
+from ak_vision.synthetic_scene import HatPose, cover_disc, render_hat
 from ros_processes import NodeProcess, spin_until
 
 NS = "/vi"
@@ -55,13 +54,7 @@ def _disc_px(hat: HatPose, colour: str) -> tuple[np.ndarray, float]:
 def _cover(img: np.ndarray, hat: HatPose, colour: str, fraction: float, angle: float) -> np.ndarray:
     """Hide `fraction` of a disc's area behind a straight grey edge (an arm) coming from direction `angle`."""
     centre, r_px = _disc_px(hat, colour)
-    chord = brentq(lambda c: (math.acos(c) - c * math.sqrt(1 - c * c)) / math.pi - fraction, -1.0, 1.0)
-    vv, uu = np.mgrid[0:img.shape[0], 0:img.shape[1]]
-    du, dv = uu - centre[0], vv - centre[1]
-    beyond = du * math.cos(angle) + dv * math.sin(angle) >= chord * r_px
-    out = img.copy()
-    out[beyond & (du ** 2 + dv ** 2 <= (1.5 * r_px) ** 2)] = (70, 70, 70)
-    return out
+    return cover_disc(img, centre, r_px, fraction, angle)
 
 
 def _paint_disc(img: np.ndarray, hat: HatPose, colour: str, rgb=(255, 255, 255)) -> np.ndarray:

@@ -3,12 +3,11 @@ import math
 
 import numpy as np
 import pytest
-from scipy.optimize import brentq
 
 from ak_vision.camera_model import CameraPose, lab_camera_intrinsics
 from ak_vision.markers import MarkerGeometry
 from ak_vision.pose_estimator import SEPARATION_MISMATCH, Estimate, MarkerPoseEstimator, NotVisible
-from ak_vision.synthetic_scene import HatPose, render_hat
+from ak_vision.synthetic_scene import HatPose, cover_disc, render_hat
 
 GEOMETRY = MarkerGeometry()
 # Hat-centre region where both whole discs stay in view for any heading (docs/vision.md):
@@ -105,15 +104,8 @@ def test_covariance_depends_on_where_the_robot_is(estimator):
 def _cover_red(img, est, hat, fraction, angle):
     """Hide `fraction` of the red disc's area behind a straight edge (an arm) at `angle`."""
     red, _ = hat.disc_centres(GEOMETRY)
-    centre = est.camera.project(red)
     r_px = GEOMETRY.disc_radius * est.camera.intrinsics.fx / (4.0 - red[2])
-    chord = brentq(lambda c: (math.acos(c) - c * math.sqrt(1 - c * c)) / math.pi - fraction, -1.0, 1.0)
-    vv, uu = np.mgrid[0:img.shape[0], 0:img.shape[1]]
-    du, dv = uu - centre[0], vv - centre[1]
-    beyond = du * math.cos(angle) + dv * math.sin(angle) >= chord * r_px
-    out = img.copy()
-    out[beyond & (du ** 2 + dv ** 2 <= (1.5 * r_px) ** 2)] = (70, 70, 70)
-    return out
+    return cover_disc(img, est.camera.project(red), r_px, fraction, angle)
 
 
 def test_partly_hidden_marker_is_bounded_or_not_visible(estimator):
