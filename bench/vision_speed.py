@@ -50,13 +50,18 @@ def _world_images(n: int, rng: np.random.Generator) -> list:
     return images
 
 
-def _time(estimator: MarkerPoseEstimator, images: list, repeats: int) -> np.ndarray:
-    estimator.estimate(images[0])  # warm-up
+def _time(call, inputs: list, repeats: int, warm_up_s: float = 0.0) -> np.ndarray:
+    """Seconds per call(input), `repeats` passes over `inputs`, after one warm-up call (or warm_up_s of them)."""
+    call(inputs[0])
+    warm_until = time.monotonic() + warm_up_s
+    while time.monotonic() < warm_until:
+        for item in inputs:
+            call(item)
     times = []
     for _ in range(repeats):
-        for img in images:
+        for item in inputs:
             t = time.perf_counter()
-            estimator.estimate(img)
+            call(item)
             times.append(time.perf_counter() - t)
     return np.array(times)
 
@@ -99,17 +104,7 @@ def _time_node_callback(messages: list, repeats: int) -> np.ndarray:
         node._on_info(info)
         # Warm-up: a new DDS participant does its discovery work in the first second (measured: it
         # showed as 25-45 ms p95 on the first set timed right after node creation).
-        warm_until = time.monotonic() + 1.5
-        while time.monotonic() < warm_until:
-            for msg in messages:
-                node._on_image(msg)
-        times = []
-        for _ in range(repeats):
-            for msg in messages:
-                t = time.perf_counter()
-                node._on_image(msg)
-                times.append(time.perf_counter() - t)
-        return np.array(times)
+        return _time(node._on_image, messages, repeats, warm_up_s=1.5)
     finally:
         node.destroy_node()
         rclpy.shutdown()
@@ -139,7 +134,7 @@ def main() -> None:
         if not images:
             print(f"{'estimate() / ' + name:50s} (world core not importable: skipped)")
             continue
-        _row(f"estimate() / {name}", _time(estimator, images, args.repeats))
+        _row(f"estimate() / {name}", _time(estimator.estimate, images, args.repeats))
     if args.no_node:
         return
     try:
