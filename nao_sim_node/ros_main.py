@@ -40,7 +40,9 @@ def run_node(make_node: Callable[[], object], args=None) -> int:
         return 2
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except RCLError:
+    except (RCLError, RuntimeError):
+        # A take or publish racing the shutdown fails with one of these (seen: take_message's "Unable to
+        # convert call argument" after SIGINT); while rclpy is still up it is a real error.
         if rclpy.ok():
             raise
     finally:
