@@ -311,9 +311,18 @@ class NaoSimNode(Node):
         self.pub_info.publish(self.info_msg)
         self.pub_image.publish(self.image_msg)
 
+    _partnered = False
+
     def lockstep_partner(self) -> bool:
-        """Lock-step with a controller that heard the last state (else: paced by the wall clock)."""
-        return self.mode == "lockstep" and self.state_heard and self.commands.publisher_count() > 0
+        """Lock-step with a controller that heard the last state (else: paced by the wall clock).
+        Changes are logged: a lock-step run that falls back to wall-clock pacing is not deterministic."""
+        partnered = self.mode == "lockstep" and self.state_heard and self.commands.publisher_count() > 0
+        if partnered != self._partnered and self.mode == "lockstep":
+            self.get_logger().info(
+                f"lock-step: {'a controller answers' if partnered else 'no controller heard the last state; pacing by the wall clock'}"
+                f" (t={self.sim_ns() * 1e-9:.3f} s)")
+        self._partnered = partnered
+        return partnered
 
     def await_answer(self) -> int:
         """Lock-step: wait for the answer to the last state published; return that state's stamp (-1 at
