@@ -265,3 +265,19 @@ def test_solver_iterations_is_a_checked_setting():
     for bad in (0, True, 2.5):
         with pytest.raises(ValueError, match="solver_iterations"):
             NaoWorld(solver_iterations=bad)
+
+
+def test_a_reset_robot_is_at_rest_after_the_trials_start_settle():
+    """trial_params.START_SETTLE_S: walks start from rest. Measured on carpet: the torso still moves
+    ~1.6 mm/s half a second after a reset (try-seed variation on), ~0.02 mm/s at 1 s."""
+    from nao_evo.trial_params import START_SETTLE_S
+    seed = 1136656250
+    world = NaoWorld(floor="carpet")
+    world.reset(seed=seed, variation=TryVariation.from_seed(seed))
+    speeds = {}
+    for _ in range(int(round(START_SETTLE_S / world.control_dt))):
+        world.step()   # the command reset left: StandInit, as ak_motion holds it
+        speeds[round(world.time, 2)] = float(np.linalg.norm(world.ground_truth().linear_velocity))
+    assert speeds[0.5] > 5e-4                    # not yet at rest half-way (the reason for the settle)
+    assert speeds[round(START_SETTLE_S, 2)] < 1e-4
+    world.close()
