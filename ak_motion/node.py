@@ -75,8 +75,8 @@ class AkMotionNode(Node):
         self.pub_status = self.create_publisher(DiagnosticStatus, "walk_status", STATUS_QOS)
         self.joint_states = PolledSubscription(self, JointState, "joint_states", SENSOR_QOS, self._on_joints)
         self.imu = PolledSubscription(self, Imu, "imu", SENSOR_QOS, self._on_imu)
-        # Taken every tick (not only in an executor pass): a command scheduled a few ticks ahead of the
-        # lock-stepping sim must not wait ~10 ticks for the pass.
+        # Taken every tick: a command scheduled a few ticks ahead of the lock-stepping sim must be seen
+        # before its start stamp passes.
         self.walk_commands = PolledSubscription(self, PoseStamped, "walk_command", 10, self._on_walk_command)
         self.create_service(Trigger, "~/abort", self._on_abort)
         self.create_service(Trigger, "~/reset", self._on_reset)
