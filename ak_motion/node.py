@@ -32,7 +32,9 @@ from ak_motion.loci import LOCI, BY_NAME, GenomeError, check_value
 from ak_motion.walk_controller import (ACCEPTED, CommandRefused, Reading, WALKING, WalkController)
 from nao_sim_node.joints import JOINT_NAMES, NUM_JOINTS, STAND_INIT_POSITIONS
 from nao_sim_node.ros_main import run_node
-from nao_sim_node.lockstep_io import LOCKSTEP_QOS, SENSOR_QOS, PolledServices, PolledSubscription, stamp_to_ns
+from nao_sim_node.joint_state_wire import JointStateSample, JointStateWriter
+from nao_sim_node.lockstep_io import (LOCKSTEP_QOS, SENSOR_QOS, PolledServices, PolledSubscription, polled_joint_states,
+                                     stamp_to_ns)
 
 STATUS_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
 SERVICE_EVERY = 5           # answered ticks between service polls while states stream in
@@ -66,14 +68,17 @@ class AkMotionNode(Node):
         self.last_status_ns = 0
         self.tick_stamp_ns = -1
         self.imu_by_stamp: dict[int, Imu] = {}
-        self.latest_joints: JointState | None = None
+        self.latest_joints: JointStateSample | None = None
         self.ticks = 0
 
-        self.command_msg = JointState()
-        self.command_msg.name = list(JOINT_NAMES)
+        # Commands go out serialized from templates (joint_state_wire): all targets and stiffnesses, or
+        # (before the first tick) StandInit targets alone, which leave the sim's stiffness as it is.
+        self.command_writer = JointStateWriter(JOINT_NAMES, arrays=("position", "effort"))
+        self.hold_writer = JointStateWriter(JOINT_NAMES, arrays=("position",))
+        self.last_targets = None                    # the last command sent, restamped by _answer_without_tick
         self.pub_commands = self.create_publisher(JointState, "joint_commands", LOCKSTEP_QOS)
         self.pub_status = self.create_publisher(DiagnosticStatus, "walk_status", STATUS_QOS)
-        self.joint_states = PolledSubscription(self, JointState, "joint_states", SENSOR_QOS, self._on_joints)
+        self.joint_states = polled_joint_states(self, "joint_states", SENSOR_QOS, self._on_joints)
         self.imu = PolledSubscription(self, Imu, "imu", SENSOR_QOS, self._on_imu)
         # Taken every tick: a command scheduled a few ticks ahead of the lock-stepping sim must be seen
         # before its start stamp passes.
@@ -146,7 +151,7 @@ class AkMotionNode(Node):
         return response
 
     # ---------------------------------------------------------------- the tick
-    def _on_joints(self, msg: JointState) -> None:
+    def _on_joints(self, msg: JointStateSample) -> None:
         self.latest_joints = msg
 
     def _on_imu(self, msg: Imu) -> None:
@@ -159,7 +164,7 @@ class AkMotionNode(Node):
         joints = self.latest_joints
         if joints is None:
             return False
-        stamp_ns = stamp_to_ns(joints.header.stamp)
+        stamp_ns = joints.stamp_ns
         if stamp_ns == self.tick_stamp_ns:
             return False
         imu = self.imu_by_stamp.get(stamp_ns)
@@ -198,33 +203,32 @@ class AkMotionNode(Node):
             return False
         self._maybe_start(stamp_ns)
         targets = self.controller.tick(reading)
-        self.command_msg.header.stamp = joints.header.stamp
-        self.command_msg.position = targets.positions.tolist()
-        self.command_msg.effort = targets.stiffness.tolist()
-        self.pub_commands.publish(self.command_msg)
+        self.last_targets = targets
+        self.pub_commands.publish(self.command_writer.pack(stamp_ns, targets.positions, targets.stiffness))
         self.ticks += 1
         self._report_state(stamp_ns)
         return True
 
-    def _answer_without_tick(self, joints: JointState) -> None:
-        self.tick_stamp_ns = stamp_to_ns(joints.header.stamp)
-        if not self.command_msg.position:          # nothing sent yet: hold StandInit, stiffness unchanged
-            self.command_msg.position = STAND_INIT_POSITIONS.tolist()
-        self.command_msg.header.stamp = joints.header.stamp
-        self.pub_commands.publish(self.command_msg)
+    def _answer_without_tick(self, joints: JointStateSample) -> None:
+        self.tick_stamp_ns = joints.stamp_ns
+        last = self.last_targets
+        if last is None:                           # nothing sent yet: hold StandInit, stiffness unchanged
+            self.pub_commands.publish(self.hold_writer.pack(joints.stamp_ns, STAND_INIT_POSITIONS))
+        else:
+            self.pub_commands.publish(self.command_writer.pack(joints.stamp_ns, last.positions, last.stiffness))
         self.get_logger().warn("a joint state came before any imu: answered with the last command",
                                throttle_duration_sec=10.0)
 
-    def _reading(self, stamp_ns: int, joints: JointState, imu: Imu) -> Reading | None:
+    def _reading(self, stamp_ns: int, joints: JointStateSample, imu: Imu) -> Reading | None:
         """The controller's input, or None (logged, counted, not answered) for a malformed message."""
         try:
-            if len(joints.position) != len(joints.name) or (joints.velocity and len(joints.velocity) != len(joints.name)):
+            if len(joints.position) != len(joints.name) or (len(joints.velocity) and len(joints.velocity) != len(joints.name)):
                 raise ValueError(f"{len(joints.name)} names, {len(joints.position)} positions, "
                                  f"{len(joints.velocity)} velocities")
-            if len(joints.position) != NUM_JOINTS or list(joints.name) != self.command_msg.name:
+            if len(joints.position) != NUM_JOINTS or joints.name != JOINT_NAMES:
                 joints = _reorder(joints)
             reading = Reading(time=stamp_ns * 1e-9, q=np.asarray(joints.position, dtype=float),
-                              dq=np.asarray(joints.velocity or [0.0] * NUM_JOINTS, dtype=float),
+                              dq=np.asarray(joints.velocity if len(joints.velocity) else np.zeros(NUM_JOINTS), dtype=float),
                               imu_orientation=_xyzw(imu.orientation), gyro=_xyz(imu.angular_velocity),
                               accel=_xyz(imu.linear_acceleration))
             values = np.concatenate([reading.q, reading.dq, reading.imu_orientation, reading.gyro])
@@ -337,15 +341,13 @@ def _descriptor(locus) -> ParameterDescriptor:
     return d
 
 
-def _reorder(msg: JointState) -> JointState:
+def _reorder(msg: JointStateSample) -> JointStateSample:
     """A bridge may publish another joint order or subset: map it onto JOINT_NAMES (missing: StandInit)."""
     index = {n: i for i, n in enumerate(msg.name)}
-    out = JointState(header=msg.header, name=list(JOINT_NAMES))
     pos = [msg.position[index[n]] if n in index else STAND_INIT_POSITIONS[k] for k, n in enumerate(JOINT_NAMES)]
     vel = [msg.velocity[index[n]] if n in index and len(msg.velocity) == len(msg.name) else 0.0
            for n in JOINT_NAMES]
-    out.position, out.velocity = pos, vel
-    return out
+    return JointStateSample(msg.stamp_ns, msg.frame_id, JOINT_NAMES, np.array(pos), np.array(vel), np.zeros(0))
 
 
 def _xyz(v) -> np.ndarray:

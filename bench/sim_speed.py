@@ -1,15 +1,20 @@
 """Sim speed, side by side in one run: the raw world core vs. the sim node in lock-step over DDS.
 
-Rounds alternate the two measurements so that host noise (large on shared 2-core machines) hits both
-alike; each round gives a ratio, and their median is the result (the ratio of the medians is printed too). The lock-step partner is `hold_posture` in its own process, the
-smallest real controller. Prints raw ticks/s, lock-step ticks/s, their ratio (target >= 0.8) and the
-real-time factor of each.
+One sim node and its lock-step partner (`hold_posture`, the smallest real controller, in its own
+process) are started once. Rounds then alternate, every few seconds: the node stack is frozen
+(SIGSTOP) while the raw world core runs in this process, then thawed and its rate read from its own
+/diagnostics (reports every 0.25 s; the first after a thaw spans the frozen time and is skipped).
+Short alternating rounds put the same host noise (large on shared 2-core machines: the raw rate moved
+by a third within a minute) on both sides; each round gives a ratio, and their median is the result.
+Prints raw ticks/s, lock-step ticks/s, their ratio (target >= 0.8) and the real-time factor of each.
 
-    python bench/sim_speed.py [--rounds 3] [--seconds 6]
+    python bench/sim_speed.py [--rounds 15] [--seconds 2]
 """
 from __future__ import annotations
 
 import argparse
+import os
+import signal
 import statistics
 import tempfile
 import time
@@ -23,6 +28,7 @@ from nao_sim_node.joints import NUM_JOINTS, STAND_INIT_POSITIONS  # noqa: E402
 from nao_sim_node.world import NaoWorld  # noqa: E402
 
 CONTROL_DT = 0.02
+REPORT_PERIOD = 0.25
 
 
 def raw_ticks_per_second(world: NaoWorld, seconds: float) -> float:
@@ -38,65 +44,92 @@ def raw_ticks_per_second(world: NaoWorld, seconds: float) -> float:
     return ticks / (time.perf_counter() - start)
 
 
-def lockstep_ticks_per_second(seconds: float, log_dir: Path) -> float:
-    """The sim node against hold_posture, both real processes; rate read from the node's diagnostics."""
-    import rclpy
-    from diagnostic_msgs.msg import DiagnosticArray
-    from ros_processes import NodeProcess, spin_until
+class LockstepStack:
+    """The sim node against hold_posture, both real processes; rates read from the node's diagnostics."""
 
-    period = max(1.0, seconds / 3)
-    sim = NodeProcess("nao_sim_node", log_dir=log_dir, params={
-        "mode": "lockstep", "camera_rate": 0.0, "report_period": period})
-    ctrl = NodeProcess("hold_posture", log_dir=log_dir)
-    node = rclpy.create_node("sim_speed_bench")
-    rates: list[float] = []
+    def __init__(self, log_dir: Path):
+        import rclpy
+        from diagnostic_msgs.msg import DiagnosticArray
+        from ros_processes import NodeProcess, spin_until
 
-    def on_diag(msg: DiagnosticArray) -> None:
+        self._spin_until = spin_until
+        self.sim = NodeProcess("nao_sim_node", log_dir=log_dir, params={
+            "mode": "lockstep", "camera_rate": 0.0, "report_period": REPORT_PERIOD})
+        self.ctrl = NodeProcess("hold_posture", log_dir=log_dir)
+        self.node = rclpy.create_node("sim_speed_bench")
+        self.reports: list[dict] = []
+        self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, 50)
+        # Start-up and discovery: wait until the node reports lock-step ticks with no timeout.
+        if not spin_until(self.node, lambda: self._steady(self.reports[-3:]) is not None, 60.0):
+            raise RuntimeError(f"no lock-step diagnostics; sim log:\n{self.sim.output()}")
+
+    def _on_diag(self, msg) -> None:
         for status in msg.status:
             values = {kv.key: kv.value for kv in status.values}
-            if "ticks_per_wall_second" in values and int(values["lockstep_timeouts"]) == 0:
-                rates.append(float(values["ticks_per_wall_second"]))
-    node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 10)
-    try:
-        # The first report covers start-up and discovery: skip it, then average the next ones.
-        spin_until(node, lambda: len(rates) >= 1, 60.0)
-        first = len(rates)
-        spin_until(node, lambda: len(rates) >= first + 3, seconds + 4 * period + 30.0)
-        steady = rates[first:]
-        if not steady:
-            raise RuntimeError(f"no lock-step diagnostics; sim log:\n{sim.output()}")
-        return statistics.median(steady)
-    finally:
-        node.destroy_node()
-        ctrl.stop()
-        sim.stop()
+            if "ticks_per_wall_second" in values:
+                self.reports.append(values)
+
+    @staticmethod
+    def _steady(reports: list[dict]) -> float | None:
+        if len(reports) < 2 or any(int(r["lockstep_timeouts"]) != int(reports[0]["lockstep_timeouts"])
+                                   for r in reports):
+            return None
+        return statistics.median(float(r["ticks_per_wall_second"]) for r in reports)
+
+    def freeze(self, frozen: bool) -> None:
+        for proc in (self.sim, self.ctrl):
+            os.kill(proc.proc.pid, signal.SIGSTOP if frozen else signal.SIGCONT)
+
+    def ticks_per_second(self, seconds: float) -> float:
+        """Thaw, skip the report that spans the frozen time, take the median of `seconds` of reports."""
+        self.freeze(False)
+        try:
+            first = len(self.reports) + 1
+            want = first + max(2, round(seconds / REPORT_PERIOD))
+            if not self._spin_until(self.node, lambda: len(self.reports) >= want, seconds + 20.0):
+                raise RuntimeError(f"the sim stopped reporting; sim log:\n{self.sim.output()}")
+            rate = self._steady(self.reports[first:want])
+            if rate is None:
+                raise RuntimeError("lock-step timeouts during the measurement (the partner did not answer)")
+            return rate
+        finally:
+            self.freeze(True)
+
+    def close(self) -> None:
+        self.freeze(False)
+        self.node.destroy_node()
+        self.ctrl.stop()
+        self.sim.stop()
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--rounds", type=int, default=3)
-    parser.add_argument("--seconds", type=float, default=6.0)
+    parser.add_argument("--rounds", type=int, default=15)
+    parser.add_argument("--seconds", type=float, default=2.0, help="wall seconds of each side of a round")
     args = parser.parse_args()
     import rclpy
     rclpy.init()
-    log_dir = Path(tempfile.mkdtemp(prefix="sim_speed_"))
     world = NaoWorld()
+    stack = LockstepStack(Path(tempfile.mkdtemp(prefix="sim_speed_")))
     raw, ros = [], []
-    for i in range(args.rounds):
-        raw.append(raw_ticks_per_second(world, args.seconds))
-        ros.append(lockstep_ticks_per_second(args.seconds, log_dir))
-        print(f"round {i + 1}: raw world {raw[-1]:.0f} ticks/s, lock-step node {ros[-1]:.0f} ticks/s, "
-              f"ratio {ros[-1] / raw[-1]:.2f}", flush=True)
-    world.close()
-    rclpy.shutdown()
+    try:
+        stack.freeze(True)
+        for i in range(args.rounds):
+            raw.append(raw_ticks_per_second(world, args.seconds))
+            ros.append(stack.ticks_per_second(args.seconds))
+            print(f"round {i + 1:2d}: raw world {raw[-1]:4.0f} ticks/s, lock-step node {ros[-1]:4.0f} ticks/s, "
+                  f"ratio {ros[-1] / raw[-1]:.2f}", flush=True)
+    finally:
+        stack.close()
+        world.close()
+        rclpy.shutdown()
     raw_m, ros_m = statistics.median(raw), statistics.median(ros)
+    ratios = sorted(r / w for r, w in zip(ros, raw))
     print(f"raw world core:        {raw_m:7.0f} ticks/s  (real-time factor {raw_m * CONTROL_DT:5.1f}, "
           f"{raw_m * world.substeps:.0f} physics steps/s)")
     print(f"sim node in lock-step: {ros_m:7.0f} ticks/s  (real-time factor {ros_m * CONTROL_DT:5.1f})")
-    # Host speed drifts between rounds (seen: the raw rate 497-667 ticks/s in one run); a round's two
-    # measurements are seconds apart, so the median of the per-round ratios is the steadier estimate.
-    paired = statistics.median(r / w for r, w in zip(ros, raw))
-    print(f"ratio lock-step / raw: {paired:7.2f}  (target >= 0.8; median of the per-round ratios; "
+    print(f"ratio lock-step / raw: {statistics.median(ratios):7.2f}  (target >= 0.8; median of {len(ratios)} "
+          f"per-round ratios, quartiles {ratios[len(ratios) // 4]:.2f}-{ratios[(3 * len(ratios)) // 4]:.2f}; "
           f"ratio of the medians {ros_m / raw_m:.2f})")
 
 

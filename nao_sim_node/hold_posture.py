@@ -14,8 +14,9 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
+from .joint_state_wire import JointStateSample, JointStateWriter
 from .joints import JOINT_NAMES, STAND_INIT_POSITIONS
-from .lockstep_io import LOCKSTEP_QOS, PolledServices, PolledSubscription
+from .lockstep_io import LOCKSTEP_QOS, PolledServices, polled_joint_states
 from .ros_main import run_node
 
 
@@ -25,23 +26,20 @@ class HoldPostureNode(Node):
         self.declare_parameter("stiffness", 1.0, ParameterDescriptor(
             description="stiffness sent with every command, in [0, 1]",
             floating_point_range=[FloatingPointRange(from_value=0.0, to_value=1.0, step=0.0)]))
-        self.command = JointState()
-        self.command.name = list(JOINT_NAMES)
-        self.command.position = STAND_INIT_POSITIONS.tolist()
+        self.writer = JointStateWriter(JOINT_NAMES, arrays=("position", "effort"))
         self._set_stiffness(self.get_parameter("stiffness").value)
         self.add_on_set_parameters_callback(self._on_parameters)
         self.answered = 0
         self.pub = self.create_publisher(JointState, "joint_commands", LOCKSTEP_QOS)
-        self.states = PolledSubscription(self, JointState, "joint_states", LOCKSTEP_QOS, self._on_state)
+        self.states = polled_joint_states(self, "joint_states", LOCKSTEP_QOS, self._on_state)
         self.requests = PolledServices(self)
 
-    def _on_state(self, msg: JointState) -> None:
-        self.command.header.stamp = msg.header.stamp
-        self.pub.publish(self.command)
+    def _on_state(self, msg: JointStateSample) -> None:
+        self.pub.publish(self.writer.pack(msg.stamp_ns, STAND_INIT_POSITIONS, self.stiffness))
         self.answered += 1
 
     def _set_stiffness(self, value: float) -> None:
-        self.command.effort = [float(value)] * len(JOINT_NAMES)
+        self.stiffness = [float(value)] * len(JOINT_NAMES)
 
     def _on_parameters(self, params) -> SetParametersResult:
         for param in params:

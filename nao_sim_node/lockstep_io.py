@@ -12,8 +12,12 @@ from typing import Callable, Optional
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerGuardCondition
 from rclpy.utilities import timeout_sec_to_nsec
+from sensor_msgs.msg import JointState
+
+from .joint_state_wire import JointStateReader, JointStateSample, WireFormatError
 
 
 # Reliable, depth 1: the lock-step partner only ever needs the newest state/command.
@@ -27,9 +31,9 @@ class PolledSubscription:
     """A subscription whose messages are taken by `poll()`/`wait()` or by the executor, whichever is first."""
 
     def __init__(self, node: Node, msg_type, topic: str, qos: QoSProfile | int,
-                 on_message: Callable[[object], None]):
+                 on_message: Callable[[object], None], raw: bool = False):
         self._on_message = on_message
-        self.subscription = node.create_subscription(msg_type, topic, on_message, qos)
+        self.subscription = node.create_subscription(msg_type, topic, on_message, qos, raw=raw)
         self._context = node.context
         self._wait_set = _rclpy.WaitSet(1, 1, 0, 0, 0, 0, self._context.handle)
         self._sigint = SignalHandlerGuardCondition(context=self._context)
@@ -62,6 +66,26 @@ class PolledSubscription:
     def destroy(self, node: Node) -> None:
         self._sigint.destroy()
         node.destroy_subscription(self.subscription)
+
+
+def polled_joint_states(node: Node, topic: str, qos: QoSProfile | int,
+                        on_sample: Callable[[JointStateSample], None]) -> PolledSubscription:
+    """A JointState subscription taken as raw bytes and decoded by joint_state_wire (the hot-path form);
+    an encoding that module does not read goes through rclpy's deserializer, so any publisher works."""
+    reader = JointStateReader()
+
+    def on_bytes(data: bytes) -> None:
+        try:
+            sample = reader.read(data)
+        except WireFormatError:
+            try:
+                sample = JointStateSample.from_message(deserialize_message(data, JointState))
+            except Exception as exc:  # noqa: BLE001  (whatever rclpy raises for bytes it cannot read)
+                node.get_logger().warn(f"{topic}: a message that cannot be decoded was dropped: {exc}",
+                                       throttle_duration_sec=5.0)
+                return
+        on_sample(sample)
+    return PolledSubscription(node, JointState, topic, qos, on_bytes, raw=True)
 
 
 class PolledServices:

@@ -32,9 +32,9 @@ from std_srvs.srv import Trigger
 from .commands import CommandRejected, CommandValidator, JointCommand
 from .floors import floor_names
 from .lab_camera import CameraModel
+from .joint_state_wire import JointStateSample, JointStateWriter
 from .joints import JOINT_NAMES, STAND_INIT_POSITIONS, JointLimits
-from .lockstep_io import (COMMAND_QOS, LOCKSTEP_QOS, PolledServices, PolledSubscription, RateGate, stamp_to_ns,
-                          wait_until)
+from .lockstep_io import (COMMAND_QOS, LOCKSTEP_QOS, PolledServices, RateGate, polled_joint_states, wait_until)
 from .ros_main import ConfigError, run_node
 from .ros_messages import StateMessages, camera_messages
 from .variation import TryVariation
@@ -85,12 +85,13 @@ class NaoSimNode(Node):
         # Lock-step is pipelined: the command answering the state of tick k drives the joints from tick k+1
         # (the NaoQi DCM applies a command one cycle after it is sent, too), so the controller computes
         # while the physics steps. Commands queue here until their tick.
-        self.inbox: deque[JointState] = deque()
+        self.inbox: deque[JointStateSample] = deque()
         self.newest_answer_ns = -1
         self.last_state_ns: int | None = None
         self.counters = TickCounters()
 
-        self.msgs = StateMessages(JOINT_NAMES)
+        self.msgs = StateMessages()
+        self.joint_writer = JointStateWriter(JOINT_NAMES)
         self.pub_clock = self.create_publisher(Clock, "/clock", LOCKSTEP_QOS)
         self.pub_joints = self.create_publisher(JointState, "joint_states", LOCKSTEP_QOS)
         self.pub_imu = self.create_publisher(Imu, "imu", LOCKSTEP_QOS)
@@ -102,7 +103,7 @@ class NaoSimNode(Node):
         self.pub_image = self.create_publisher(Image, "camera/image_raw", CAMERA_QOS)
         self.pub_info = self.create_publisher(CameraInfo, "camera/camera_info", CAMERA_QOS)
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        self.commands = PolledSubscription(self, JointState, "joint_commands", COMMAND_QOS, self._on_command)
+        self.commands = polled_joint_states(self, "joint_commands", COMMAND_QOS, self._on_command)
         self.create_service(Trigger, "reset", self._on_reset)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.requests = PolledServices(self)
@@ -215,15 +216,15 @@ class NaoSimNode(Node):
     def _stand_command(self) -> JointCommand:
         return JointCommand(STAND_INIT_POSITIONS.copy(), np.full(len(JOINT_NAMES), self.initial_stiffness))
 
-    def _on_command(self, msg: JointState) -> None:
+    def _on_command(self, msg: JointStateSample) -> None:
         self.inbox.append(msg)
-        self.newest_answer_ns = max(self.newest_answer_ns, stamp_to_ns(msg.header.stamp))
+        self.newest_answer_ns = max(self.newest_answer_ns, msg.stamp_ns)
 
     def _apply_commands(self, answering: int | None = None) -> None:
         """Merge queued commands in arrival order: all of them, or (lock-step) those answering states up to
         the stamp `answering`; later ones wait for their tick."""
         inbox = self.inbox
-        while inbox and (answering is None or stamp_to_ns(inbox[0].header.stamp) <= answering):
+        while inbox and (answering is None or inbox[0].stamp_ns <= answering):
             msg = inbox.popleft()
             try:
                 self.command = self.validator.merge(self.command, msg.name, msg.position, msg.effort)
@@ -280,13 +281,14 @@ class NaoSimNode(Node):
         self.state_heard = self.pub_joints.get_subscription_count() > 0
         want_truth = self.truth_gate.due(stamp_ns, self.rates["ground_truth_rate"]) \
             and self.pub_truth.get_subscription_count() > 0
-        self.msgs.fill(stamp_ns, self.world.sensors(), self.world.ground_truth() if want_truth else None)
+        sensors = self.world.sensors()
+        self.msgs.fill(stamp_ns, sensors, self.world.ground_truth() if want_truth else None)
         # The controller answers once it has imu and joint_states: those go first, and the rest is
         # published while it computes. A publish costs 10-40 us of message conversion even with no
         # subscriber (more with one): topics nobody hears are skipped.
         if self.pub_imu.get_subscription_count():
             self.pub_imu.publish(self.msgs.imu)
-        self.pub_joints.publish(self.msgs.joint_states)
+        self.pub_joints.publish(self.joint_writer.pack(stamp_ns, sensors.q, sensors.dq, sensors.effort))
         if self.clock_gate.due(stamp_ns, self.rates["clock_rate"]) and self.pub_clock.get_subscription_count():
             self.pub_clock.publish(self.msgs.clock)
         if want_truth:

@@ -1,7 +1,7 @@
 """Fill standard ROS messages from world-core readings (the only place that knows both sides).
 
-Messages are allocated once and refilled every tick: the lock-step loop publishes three of them per
-control period, so per-tick allocation and name-list copies are avoided.
+Messages are allocated once and refilled every tick, so per-tick allocation is avoided. joint_states
+goes out in serialized form (joint_state_wire.JointStateWriter), not through a message object.
 """
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import numpy as np
 from builtin_interfaces.msg import Time
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import CameraInfo, Image, Imu, JointState
+from sensor_msgs.msg import CameraInfo, Image, Imu
 
 from .lockstep_io import ns_to_stamp
 
@@ -20,12 +20,10 @@ CAMERA_FRAME = "lab_camera_optical"
 
 
 class StateMessages:
-    """The per-tick messages: clock, joint states, IMU, ground truth."""
+    """The per-tick messages: clock, IMU, ground truth (they share one stamp object)."""
 
-    def __init__(self, joint_names, imu_noise_std: tuple[float, float] = (0.0, 0.0)):
+    def __init__(self, imu_noise_std: tuple[float, float] = (0.0, 0.0)):
         self.clock = Clock()
-        self.joint_states = JointState()
-        self.joint_states.name = list(joint_names)
         self.imu = Imu()
         self.imu.header.frame_id = IMU_FRAME
         gyro_var, acc_var = (s * s for s in imu_noise_std)
@@ -42,13 +40,8 @@ class StateMessages:
 
     def fill(self, stamp_ns: int, sensors, truth=None) -> None:
         ns_to_stamp(stamp_ns, self.clock.clock)
-        js = self.joint_states
-        ns_to_stamp(stamp_ns, js.header.stamp)
-        js.position = sensors.q.tolist()
-        js.velocity = sensors.dq.tolist()
-        js.effort = sensors.effort.tolist()
         imu = self.imu
-        imu.header.stamp = js.header.stamp
+        imu.header.stamp = self.clock.clock
         o = imu.orientation
         o.x, o.y, o.z, o.w = (float(v) for v in sensors.imu_orientation)
         w = imu.angular_velocity
@@ -60,7 +53,7 @@ class StateMessages:
 
     def fill_ground_truth(self, truth) -> None:
         odo = self.ground_truth
-        odo.header.stamp = self.joint_states.header.stamp
+        odo.header.stamp = self.clock.clock
         p = odo.pose.pose.position
         p.x, p.y, p.z = (float(v) for v in truth.position)
         q = odo.pose.pose.orientation
