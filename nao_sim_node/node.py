@@ -49,6 +49,7 @@ CAMERA_QOS = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE, history
 class TickCounters:
     ticks: int = 0
     answered: int = 0
+    answer_wait_s: float = 0.0      # wall time spent waiting for answers the controller had not sent yet
     lockstep_timeouts: int = 0
     faults: int = 0
     resets: int = 0
@@ -113,6 +114,7 @@ class NaoSimNode(Node):
         self._wall_report = time.monotonic()
         self._report_sim_ns = 0
         self._report_ticks = 0
+        self._report_wait_s = 0.0
         self.get_logger().info(
             f"NAO simulation ready: floor {p['floor']} (friction {self.world.material.lateral_friction:.2f}), mode {self.mode}, "
             f"physics {p['physics_rate']:g} Hz, control {p['control_rate']:g} Hz, camera {p['camera_rate']:g} Hz")
@@ -333,8 +335,15 @@ class NaoSimNode(Node):
         awaited = self.last_state_ns
         if awaited is None:
             return -1
+        self.commands.poll()
+        if self.newest_answer_ns >= awaited:      # the usual case: it came while the physics stepped
+            self.counters.answered += 1
+            return awaited
         timeout = self.get_parameter("lockstep_timeout").value
-        if wait_until(lambda: self.newest_answer_ns >= awaited, self.commands, timeout, time.monotonic):
+        start = time.monotonic()
+        answered = wait_until(lambda: self.newest_answer_ns >= awaited, self.commands, timeout, time.monotonic)
+        self.counters.answer_wait_s += time.monotonic() - start
+        if answered:
             self.counters.answered += 1
         else:
             self.counters.lockstep_timeouts += 1
@@ -375,15 +384,17 @@ class NaoSimNode(Node):
         sim = (self.sim_ns() - self._report_sim_ns) * 1e-9
         ticks = self.counters.ticks - self._report_ticks
         rtf = sim / wall if wall > 0 else 0.0
+        waited = self.counters.answer_wait_s - self._report_wait_s
         self._wall_report, self._report_sim_ns, self._report_ticks = now, self.sim_ns(), self.counters.ticks
+        self._report_wait_s = self.counters.answer_wait_s
         c, s = self.counters, self.validator.stats
         self.get_logger().info(
             f"real-time factor {rtf:.2f} ({ticks / wall:.0f} ticks/s wall), mode {self.mode}, ticks {c.ticks}, "
             f"lock-step timeouts {c.lockstep_timeouts}, commands ok {s.accepted} rejected {s.rejected} "
             f"clamped targets {s.clamped_targets}, faults {c.faults}")
-        self._publish_diagnostics(rtf, ticks / wall if wall > 0 else 0.0)
+        self._publish_diagnostics(rtf, ticks / wall if wall > 0 else 0.0, waited / wall if wall > 0 else 0.0)
 
-    def _publish_diagnostics(self, rtf: float, tick_rate: float) -> None:
+    def _publish_diagnostics(self, rtf: float, tick_rate: float, wait_share: float) -> None:
         c, s = self.counters, self.validator.stats
         status = DiagnosticStatus(name=f"{self.get_fully_qualified_name()}: simulation",
                                   hardware_id="pybullet_nao_h25_v5", message=f"mode {self.mode}")
@@ -391,7 +402,10 @@ class NaoSimNode(Node):
         values = {"real_time_factor": f"{rtf:.3f}", "ticks_per_wall_second": f"{tick_rate:.1f}", "ticks": c.ticks, "lockstep_timeouts": c.lockstep_timeouts,
                   "commands_accepted": s.accepted, "commands_rejected": s.rejected,
                   "last_reject_reason": s.last_reject_reason, "clamped_targets": s.clamped_targets,
-                  "faults": c.faults, "resets": c.resets, "sim_time_s": f"{self.sim_ns() * 1e-9:.3f}"}
+                  "faults": c.faults, "resets": c.resets, "sim_time_s": f"{self.sim_ns() * 1e-9:.3f}",
+                  # Lock-step: the share of wall time spent waiting for the controller's answers (high: the
+                  # controller, not the physics, sets the pace).
+                  "answer_wait_share": f"{wait_share:.3f}"}
         status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
         msg = DiagnosticArray(status=[status])
         msg.header.stamp = self.msgs.clock.clock
