@@ -322,3 +322,4 @@ def test_lockstep_had_no_timeouts(stack):
     assert int(last["ticks"]) > 0 and int(last["faults"]) == 0
     assert int(last["lockstep_timeouts"]) == 0, (last, stack.logs())
     assert int(last["commands_rejected"]) == 0, last
+    assert 0.0 <= float(last["answer_wait_share"]) <= 1.0, last      # a share of wall time, not a duration
