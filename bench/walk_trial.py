@@ -6,7 +6,7 @@ world core + WalkController, no ROS) and the same trial over ROS (nao_sim_node +
 processes in lock-step, camera off, one RosTrialClient try measured from ground truth). Medians, the
 ratio of each round and their median (target <= 1.3). While the in-process trial runs, the stack is frozen (sim in `realtime`
 mode, both processes SIGSTOPped) so that an idle lock-step spinning at full speed does not steal the
-CPU from it; it is back in `lockstep` before each ROS try. Lock-step timeouts per ROS try are read from
+CPU from it; it is back in `lockstep` THAW_SETTLE_S before each ROS try. Lock-step timeouts per ROS try are read from
 the sim's /diagnostics. Then the world step and the controller tick of one in-process walk are timed
 apart, for a per-tick comparison.
 
@@ -40,6 +40,10 @@ from nao_evo.operators import mutate  # noqa: E402
 
 PRIMITIVE, TARGET = "walk_forward", 0.75
 NS = "/b0"
+# The first ROS try straight after a thaw ran slow: median ratio 1.50 against 1.22 for the next try, in 8
+# rounds of a throwaway A/B; with 1 s of lock-step after the thaw, 1.00 against 1.12. A freeze is this
+# bench's own doing (worker stacks never stop), so the counted try starts THAW_SETTLE_S after the thaw.
+THAW_SETTLE_S = 1.0
 TICK_S = 0.02
 
 
@@ -186,6 +190,7 @@ def part1(args, genome: dict) -> None:
             finally:
                 stack.freeze(False)
             stack.set_mode("lockstep")
+            time.sleep(THAW_SETTLE_S)
             out, wall, timeouts = stack.run_try(genome)
             fwd = out.travel.forward if out.travel is not None else float("nan")
             print(f"{label:8s} in-process {res.wall_time:6.2f} s wall ({res.status}, reached {res.reached:.4f} m, "

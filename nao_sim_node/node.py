@@ -50,6 +50,7 @@ class TickCounters:
     ticks: int = 0
     answered: int = 0
     answer_wait_s: float = 0.0      # wall time spent waiting for answers the controller had not sent yet
+    physics_s: float = 0.0          # wall time spent in the world's step
     lockstep_timeouts: int = 0
     faults: int = 0
     resets: int = 0
@@ -115,6 +116,7 @@ class NaoSimNode(Node):
         self._report_sim_ns = 0
         self._report_ticks = 0
         self._report_wait_s = 0.0
+        self._report_physics_s = 0.0
         self.get_logger().info(
             f"NAO simulation ready: floor {p['floor']} (friction {self.world.material.lateral_friction:.2f}), mode {self.mode}, "
             f"physics {p['physics_rate']:g} Hz, control {p['control_rate']:g} Hz, camera {p['camera_rate']:g} Hz")
@@ -365,7 +367,9 @@ class NaoSimNode(Node):
 
     def advance(self) -> None:
         self.world.set_command(self.command.positions, self.command.stiffness)
+        start = time.perf_counter()
         self.world.step()
+        self.counters.physics_s += time.perf_counter() - start
         self.world_ticks += 1
         self.counters.ticks += 1
         if not self.world.is_finite():
@@ -385,6 +389,8 @@ class NaoSimNode(Node):
         ticks = self.counters.ticks - self._report_ticks
         rtf = sim / wall if wall > 0 else 0.0
         waited = self.counters.answer_wait_s - self._report_wait_s
+        physics = self.counters.physics_s - self._report_physics_s
+        self._report_physics_s = self.counters.physics_s
         self._wall_report, self._report_sim_ns, self._report_ticks = now, self.sim_ns(), self.counters.ticks
         self._report_wait_s = self.counters.answer_wait_s
         c, s = self.counters, self.validator.stats
@@ -392,9 +398,10 @@ class NaoSimNode(Node):
             f"real-time factor {rtf:.2f} ({ticks / wall:.0f} ticks/s wall), mode {self.mode}, ticks {c.ticks}, "
             f"lock-step timeouts {c.lockstep_timeouts}, commands ok {s.accepted} rejected {s.rejected} "
             f"clamped targets {s.clamped_targets}, faults {c.faults}")
-        self._publish_diagnostics(rtf, ticks / wall if wall > 0 else 0.0, waited / wall if wall > 0 else 0.0)
+        self._publish_diagnostics(rtf, ticks / wall if wall > 0 else 0.0, waited / wall if wall > 0 else 0.0,
+                                  physics / ticks * 1e3 if ticks else 0.0)
 
-    def _publish_diagnostics(self, rtf: float, tick_rate: float, wait_share: float) -> None:
+    def _publish_diagnostics(self, rtf: float, tick_rate: float, wait_share: float, physics_ms: float) -> None:
         c, s = self.counters, self.validator.stats
         status = DiagnosticStatus(name=f"{self.get_fully_qualified_name()}: simulation",
                                   hardware_id="pybullet_nao_h25_v5", message=f"mode {self.mode}")
@@ -405,7 +412,9 @@ class NaoSimNode(Node):
                   "faults": c.faults, "resets": c.resets, "sim_time_s": f"{self.sim_ns() * 1e-9:.3f}",
                   # Lock-step: the share of wall time spent waiting for the controller's answers (high: the
                   # controller, not the physics, sets the pace).
-                  "answer_wait_share": f"{wait_share:.3f}"}
+                  "answer_wait_share": f"{wait_share:.3f}",
+                  # Wall ms a tick spends in the physics step (the rest of a tick is ROS work and waiting).
+                  "physics_ms_per_tick": f"{physics_ms:.3f}"}
         status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
         msg = DiagnosticArray(status=[status])
         msg.header.stamp = self.msgs.clock.clock
