@@ -72,10 +72,9 @@ class AkMotionNode(Node):
         self.ticks = 0
 
         # Commands go out serialized from templates (joint_state_wire): all targets and stiffnesses, or
-        # (before the first tick) StandInit targets alone, which leave the sim's stiffness as it is.
+        # (a state before any IMU) StandInit targets alone, which leave the sim's stiffness as it is.
         self.command_writer = JointStateWriter(JOINT_NAMES, arrays=("position", "effort"))
         self.hold_writer = JointStateWriter(JOINT_NAMES, arrays=("position",))
-        self.last_targets = None                    # the last command sent, restamped by _answer_without_tick
         self.pub_commands = self.create_publisher(JointState, "joint_commands", LOCKSTEP_QOS)
         self.pub_status = self.create_publisher(DiagnosticStatus, "walk_status", STATUS_QOS)
         self.joint_states = polled_joint_states(self, "joint_states", SENSOR_QOS, self._on_joints)
@@ -184,7 +183,7 @@ class AkMotionNode(Node):
                 imu = self.imu_by_stamp[max(self.imu_by_stamp)] if self.imu_by_stamp else None
                 if imu is None:
                     # No IMU at all yet (start-up: its subscription matched after joint_states'): the state
-                    # is answered with the last command, untouched by the controller, so the lock-stepping
+                    # is answered with StandInit targets, untouched by the controller, so the lock-stepping
                     # sim is not held up for its timeout (seen: 1 stack start in 6 stalled 5 s).
                     self._answer_without_tick(joints)
                     return True
@@ -203,20 +202,17 @@ class AkMotionNode(Node):
             return False
         self._maybe_start(stamp_ns)
         targets = self.controller.tick(reading)
-        self.last_targets = targets
         self.pub_commands.publish(self.command_writer.pack(stamp_ns, targets.positions, targets.stiffness))
         self.ticks += 1
         self._report_state(stamp_ns)
         return True
 
     def _answer_without_tick(self, joints: JointStateSample) -> None:
+        # Only before the first IMU ever arrives (imu_by_stamp is never emptied), so before the first tick:
+        # hold StandInit, stiffness unchanged.
         self.tick_stamp_ns = joints.stamp_ns
-        last = self.last_targets
-        if last is None:                           # nothing sent yet: hold StandInit, stiffness unchanged
-            self.pub_commands.publish(self.hold_writer.pack(joints.stamp_ns, STAND_INIT_POSITIONS))
-        else:
-            self.pub_commands.publish(self.command_writer.pack(joints.stamp_ns, last.positions, last.stiffness))
-        self.get_logger().warn("a joint state came before any imu: answered with the last command",
+        self.pub_commands.publish(self.hold_writer.pack(joints.stamp_ns, STAND_INIT_POSITIONS))
+        self.get_logger().warn("a joint state came before any imu: answered with StandInit targets",
                                throttle_duration_sec=10.0)
 
     def _reading(self, stamp_ns: int, joints: JointStateSample, imu: Imu) -> Reading | None:

@@ -20,26 +20,29 @@ import bench_env  # noqa: F401  (source tree on the path, isolated ROS graph)
 
 import numpy as np  # noqa: E402
 import rclpy  # noqa: E402
+from rclpy.executors import ExternalShutdownException  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 
 from nao_sim_node.joint_state_wire import JointStateReader, JointStateWriter  # noqa: E402
 from nao_sim_node.joints import JOINT_NAMES  # noqa: E402
 from nao_sim_node.lockstep_io import COMMAND_QOS  # noqa: E402
 
-PEER_SECONDS = 120.0
-
 
 def peer() -> None:
-    """Subscribes to /bench_js_in (both forms arrive alike) and publishes /bench_js_out every 2 ms."""
+    """Subscribes to /bench_js_in (both forms arrive alike) and publishes /bench_js_out, a JointState of
+    the sim's shape (26 joints, three arrays), every 2 ms until it is terminated."""
     rclpy.init()
     node = rclpy.create_node("wire_bench_peer")
     node.create_subscription(JointState, "bench_js_in", lambda _m: None, COMMAND_QOS)
     pub = node.create_publisher(JointState, "bench_js_out", COMMAND_QOS)
-    msg = JointState(name=list(JOINT_NAMES), position=[0.1] * len(JOINT_NAMES), effort=[1.0] * len(JOINT_NAMES))
-    end = time.monotonic() + PEER_SECONDS
-    while time.monotonic() < end and rclpy.ok():
-        pub.publish(msg)
-        rclpy.spin_once(node, timeout_sec=0.002)
+    n = len(JOINT_NAMES)
+    msg = JointState(name=list(JOINT_NAMES), position=[0.1] * n, velocity=[0.2] * n, effort=[1.0] * n)
+    try:
+        while rclpy.ok():
+            pub.publish(msg)
+            rclpy.spin_once(node, timeout_sec=0.002)
+    except (KeyboardInterrupt, ExternalShutdownException):    # terminate(): rclpy's handler shuts down
+        pass
 
 
 def main() -> None:
@@ -51,6 +54,14 @@ def main() -> None:
     if args.peer:
         return peer()
     child = subprocess.Popen([sys.executable, __file__, "--peer"])
+    try:
+        measure(args)
+    finally:
+        child.terminate()
+        child.wait()
+
+
+def measure(args) -> None:
     rclpy.init()
     node = rclpy.create_node("wire_bench")
     pub = node.create_publisher(JointState, "bench_js_in", COMMAND_QOS)
@@ -100,8 +111,6 @@ def main() -> None:
                         break
                     times[label].append(time.perf_counter() - t)
                     taken += 1
-    child.terminate()
-    child.wait()
     node.destroy_node()
     rclpy.shutdown()
     med = {k: statistics.median(v) * 1e6 for k, v in times.items()}

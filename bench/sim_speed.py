@@ -59,9 +59,17 @@ class LockstepStack:
         self.node = rclpy.create_node("sim_speed_bench")
         self.reports: list[dict] = []
         self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, 50)
-        # Start-up and discovery: wait until the node reports lock-step ticks with no timeout.
-        if not spin_until(self.node, lambda: self._steady(self.reports[-3:]) is not None, 60.0):
-            raise RuntimeError(f"no lock-step diagnostics; sim log:\n{self.sim.output()}")
+        # Start-up and discovery: wait until the node reports lock-step ticks with no timeout, well above
+        # the wall-clock pacing (1 / CONTROL_DT ticks/s) it falls back to while no controller answers.
+        def locked() -> bool:
+            rate = self._steady(self.reports[-3:])
+            return rate is not None and rate > 2.0 / CONTROL_DT
+        try:
+            if not spin_until(self.node, locked, 60.0):
+                raise RuntimeError(f"no lock-step diagnostics; sim log:\n{self.sim.output()}")
+        except BaseException:
+            self.close()
+            raise
 
     def _on_diag(self, msg) -> None:
         for status in msg.status:
@@ -96,10 +104,12 @@ class LockstepStack:
             self.freeze(True)
 
     def close(self) -> None:
-        self.freeze(False)
-        self.node.destroy_node()
-        self.ctrl.stop()
-        self.sim.stop()
+        try:
+            self.freeze(False)
+            self.node.destroy_node()
+        finally:
+            self.ctrl.stop()
+            self.sim.stop()
 
 
 def main() -> None:
@@ -110,8 +120,13 @@ def main() -> None:
     import rclpy
     rclpy.init()
     world = NaoWorld()
-    stack = LockstepStack(Path(tempfile.mkdtemp(prefix="sim_speed_")))
     raw, ros = [], []
+    try:
+        stack = LockstepStack(Path(tempfile.mkdtemp(prefix="sim_speed_")))
+    except BaseException:
+        world.close()
+        rclpy.shutdown()
+        raise
     try:
         stack.freeze(True)
         for i in range(args.rounds):

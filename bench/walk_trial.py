@@ -40,9 +40,10 @@ from nao_evo.operators import mutate  # noqa: E402
 
 PRIMITIVE, TARGET = "walk_forward", 0.75
 NS = "/b0"
-# The first ROS try straight after a thaw ran slow: median ratio 1.50 against 1.22 for the next try, in 8
-# rounds of a throwaway A/B; with 1 s of lock-step after the thaw, 1.00 against 1.12. A freeze is this
-# bench's own doing (worker stacks never stop), so the counted try starts THAW_SETTLE_S after the thaw.
+# A precaution: in a throwaway A/B (8 rounds) the first ROS try straight after a thaw looked slow (median
+# ratio 1.50 against 1.22 for the next try; with 1 s of lock-step after the thaw, 1.00 against 1.12),
+# differences of the size of this host's noise. A freeze is this bench's own doing (worker stacks never
+# stop), so the counted try starts THAW_SETTLE_S after the thaw.
 THAW_SETTLE_S = 1.0
 TICK_S = 0.02
 

@@ -96,8 +96,10 @@ class JointStateWriter:
             raise ValueError(f"pack: {len(values)} arrays given, {len(self._views)} expected ({', '.join(self.arrays)})")
         sec, nanosec = divmod(int(stamp_ns), 1_000_000_000)
         struct.pack_into("<iI", self._buf, _HEADER, sec, nanosec)
-        for view, value in zip(self._views, values):
-            view[:] = value                           # raises on a length mismatch
+        for field, view, value in zip(self.arrays, self._views, values):
+            if np.shape(value) != view.shape:         # numpy would broadcast a scalar to every joint
+                raise ValueError(f"pack: {field} has shape {np.shape(value)}, expected {view.shape}")
+            view[:] = value
         return bytes(self._buf)
 
 
@@ -105,8 +107,7 @@ class JointStateReader:
     """Decodes serialized JointStates; the names of the last message are kept and reused when they repeat."""
 
     def __init__(self) -> None:
-        self._names_at = -1                           # where the last name block started
-        self._names_block = b""
+        self._names_block = b""                      # the bytes of the last name block (count included)
         self._names: tuple = ()
 
     def read(self, data: bytes) -> JointStateSample:
@@ -122,7 +123,8 @@ class JointStateReader:
         at = _HEADER + 8
         frame_id, at = _string(data, at)
         at = _align(at, 4)
-        if at == self._names_at and data.startswith(self._names_block, at):
+        # The block starts 4-aligned and its strings align to 4: equal bytes are equal names wherever it starts.
+        if self._names_block and data.startswith(self._names_block, at):
             names, at = self._names, at + len(self._names_block)
         else:
             start = at
@@ -135,7 +137,7 @@ class JointStateReader:
                 name, at = _string(data, _align(at, 4))
                 decoded.append(name)
             names = tuple(decoded)
-            self._names_at, self._names_block, self._names = start, bytes(data[start:at]), names
+            self._names_block, self._names = bytes(data[start:at]), names
         values = []
         for _field in ARRAYS:
             at = _align(at, 4)

@@ -68,22 +68,31 @@ class PolledSubscription:
         node.destroy_subscription(self.subscription)
 
 
+def decode_joint_state(data: bytes, reader: JointStateReader) -> JointStateSample:
+    """A raw-taken JointState: joint_state_wire's reader, or rclpy's deserializer for an encoding that
+    reader does not know (big endian, XCDR2). Raises WireFormatError if neither can read it."""
+    try:
+        return reader.read(data)
+    except WireFormatError as fast_error:
+        try:
+            return JointStateSample.from_message(deserialize_message(data, JointState))
+        except Exception as exc:  # noqa: BLE001  (whatever rclpy raises for bytes it cannot read)
+            raise WireFormatError(f"{fast_error}; rclpy: {exc}") from None
+
+
 def polled_joint_states(node: Node, topic: str, qos: QoSProfile | int,
                         on_sample: Callable[[JointStateSample], None]) -> PolledSubscription:
-    """A JointState subscription taken as raw bytes and decoded by joint_state_wire (the hot-path form);
-    an encoding that module does not read goes through rclpy's deserializer, so any publisher works."""
+    """A JointState subscription taken as raw bytes and decoded by decode_joint_state (the hot-path
+    form), so any publisher works; bytes nothing can decode are dropped with a warning."""
     reader = JointStateReader()
 
     def on_bytes(data: bytes) -> None:
         try:
-            sample = reader.read(data)
-        except WireFormatError:
-            try:
-                sample = JointStateSample.from_message(deserialize_message(data, JointState))
-            except Exception as exc:  # noqa: BLE001  (whatever rclpy raises for bytes it cannot read)
-                node.get_logger().warn(f"{topic}: a message that cannot be decoded was dropped: {exc}",
-                                       throttle_duration_sec=5.0)
-                return
+            sample = decode_joint_state(data, reader)
+        except WireFormatError as exc:
+            node.get_logger().warn(f"{topic}: a message that cannot be decoded was dropped: {exc}",
+                                   throttle_duration_sec=5.0)
+            return
         on_sample(sample)
     return PolledSubscription(node, JointState, topic, qos, on_bytes, raw=True)
 

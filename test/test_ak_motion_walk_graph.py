@@ -323,6 +323,6 @@ def test_lockstep_had_no_timeouts(stack):
     assert int(last["lockstep_timeouts"]) == 0, (last, stack.logs())
     assert int(last["commands_rejected"]) == 0, last
     assert 0.0 <= float(last["answer_wait_share"]) <= 1.0, last      # a share of wall time, not a duration
-    # Physics is the bulk of a lock-step tick but not more than all of it: ms a tick x ticks a second lies
-    # between 5 % and 100 % of 1000 ms (seen: 50-85 %).
-    assert 50.0 <= float(last["physics_ms_per_tick"]) * float(last["ticks_per_wall_second"]) <= 1e3, last
+    # Physics is most of a lock-step tick (seen: 56-85 % of the wall time; the rest is ROS work and
+    # waiting): ms a tick x ticks a second, in ms per second, is well above a quarter of it.
+    assert 250.0 <= float(last["physics_ms_per_tick"]) * float(last["ticks_per_wall_second"]) <= 1e3, last
