@@ -17,7 +17,7 @@ time and error of the finished ones, the default's, and how many random genomes 
 fall, so M mutants of the default set (the GA's own mutation operator, same Generator) follow, with
 the same statistics.
 
-    python bench/walk_trial.py [--rounds 7] [--genomes 200] [--mutants 100] [--seed 0] [--floor carpet]
+    python bench/walk_trial.py [--rounds 15] [--genomes 200] [--mutants 100] [--seed 0] [--floor carpet]
 """
 from __future__ import annotations
 
@@ -307,7 +307,7 @@ def part2(args, genome: dict) -> None:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--rounds", type=int, default=7, help="timed rounds of part 1 (after one warm-up)")
+    parser.add_argument("--rounds", type=int, default=15, help="timed rounds of part 1 (after one warm-up)")
     parser.add_argument("--genomes", type=int, default=200, help="uniform random genomes in part 2 (0 skips them)")
     parser.add_argument("--mutants", type=int, default=100,
                         help="mutants of the default set in part 2, after the uniform ones (0 skips them)")
