@@ -1,12 +1,13 @@
 """sensor_msgs/JointState in its serialized form, for the lock-step hot path (pure: no rclpy).
 
 rclpy turns a JointState into Python objects and back on every take and publish: 26 name strings and
-three float lists (bench/joint_state_wire.py prints both costs side by side). The lock-step nodes instead publish bytes from a template (only the stamp and the
-arrays are rewritten) and take raw bytes (a name block equal to the last one seen is not decoded again).
+three float lists (bench/joint_state_wire.py prints both costs side by side). The lock-step nodes
+instead publish bytes from a template (only the stamp and the arrays are rewritten) and take raw bytes
+(a name block equal to the last one seen is not decoded again).
 
 The bytes are the standard encoding of a plain ROS 2 message, OMG CDR little endian behind a 4-byte
-encapsulation header (what Fast DDS and Cyclone DDS put on the wire): every other node sees an ordinary
-JointState. Alignment counts from the end of that header; doubles align to 8, counts and string lengths
+encapsulation header (what rclpy's serializer and Fast DDS produce here; tests compare the two both
+ways): every other node sees an ordinary JointState. Alignment counts from the end of that header; doubles align to 8, counts and string lengths
 to 4; an empty sequence is its count alone. Anything else (big endian, XCDR2) raises WireFormatError and
 the caller falls back to rclpy's own deserializer.
 """
