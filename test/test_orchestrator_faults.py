@@ -95,7 +95,21 @@ def reference(tmp_path_factory) -> dict:
     assert_complete(db)
     assert (run_dir / "library" / "carpet" / "walk_forward.yaml").is_file()
     assert re.search(rf" {distinct_genomes(db)} evaluations in this session", log), log
-    return best_genome(db)
+    return {"best": best_genome(db), "db": db}
+
+
+def assert_same_best(db: Path, reference: dict) -> None:
+    """The run's best genome and fitness equal the uninterrupted run's. On a mismatch the message shows
+    both runs' baseline tries (worker, seed, delta_d, vision final pose): whether the default set's try
+    or the best genome's differs, and on which stack (seen: a reference run's default-set try ending
+    0.7 deg and 7 mm off, 1 run in ~7, cause not found)."""
+    def tries(path: Path) -> list:
+        return rows(path, "SELECT label, worker, seed, delta_d, time_s, final_pose FROM baseline_tries") + \
+            rows(path, "SELECT t.generation, t.idx, t.worker, t.delta_d, t.time_s, t.final_pose FROM tries t "
+                       "JOIN individuals i ON i.generation = t.generation AND i.idx = t.idx "
+                       "ORDER BY i.fitness LIMIT 3")
+    assert best_genome(db) == reference["best"], (
+        f"this run: {tries(db)}\nreference run: {tries(reference['db'])}")
 
 
 def test_a_killed_worker_node_is_restarted_and_nothing_is_lost_or_counted_twice(tmp_path, reference):
@@ -111,7 +125,7 @@ def test_a_killed_worker_node_is_restarted_and_nothing_is_lost_or_counted_twice(
     assert_complete(db)
     # Each genome was evaluated once: the re-dispatched individual was not counted twice.
     assert re.search(rf" {distinct_genomes(db)} evaluations in this session", log), log
-    assert best_genome(db) == reference  # a restarted stack gives the same deterministic tries
+    assert_same_best(db, reference)  # a restarted stack gives the same deterministic tries
 
 
 def test_a_killed_orchestrator_resumes_to_the_same_best_genome(tmp_path, reference):
@@ -132,4 +146,4 @@ def test_a_killed_orchestrator_resumes_to_the_same_best_genome(tmp_path, referen
     assert_complete(db)
     # Only what was missing was evaluated (the default set's recorded baseline is not run again).
     assert re.search(rf" {distinct_genomes(db) - done_before} evaluations in this session", log), log
-    assert best_genome(db) == reference
+    assert_same_best(db, reference)
