@@ -112,11 +112,7 @@ class NaoSimNode(Node):
 
         self.image_msg, self.info_msg = camera_messages(self.world.camera_model, self.msgs.clock.clock)
         self.camera_gate, self.truth_gate, self.clock_gate = RateGate(), RateGate(), RateGate()
-        self._wall_report = time.monotonic()
-        self._report_sim_ns = 0
-        self._report_ticks = 0
-        self._report_wait_s = 0.0
-        self._report_physics_s = 0.0
+        self._report_mark = self._report_snapshot()   # the last report's readings; a report covers since then
         self.get_logger().info(
             f"NAO simulation ready: floor {p['floor']} (friction {self.world.material.lateral_friction:.2f}), mode {self.mode}, "
             f"physics {p['physics_rate']:g} Hz, control {p['control_rate']:g} Hz, camera {p['camera_rate']:g} Hz")
@@ -382,17 +378,14 @@ class NaoSimNode(Node):
     def report(self, force: bool = False) -> None:
         period = self.get_parameter("report_period").value
         now = time.monotonic()
-        wall = now - self._wall_report
+        wall = now - self._report_mark[0]
         if not force and (period <= 0.0 or wall < period):
             return
-        sim = (self.sim_ns() - self._report_sim_ns) * 1e-9
-        ticks = self.counters.ticks - self._report_ticks
+        mark = self._report_snapshot(now)
+        _, sim_ns, ticks, waited, physics = (a - b for a, b in zip(mark, self._report_mark))
+        self._report_mark = mark
+        sim = sim_ns * 1e-9
         rtf = sim / wall if wall > 0 else 0.0
-        waited = self.counters.answer_wait_s - self._report_wait_s
-        physics = self.counters.physics_s - self._report_physics_s
-        self._report_physics_s = self.counters.physics_s
-        self._wall_report, self._report_sim_ns, self._report_ticks = now, self.sim_ns(), self.counters.ticks
-        self._report_wait_s = self.counters.answer_wait_s
         c, s = self.counters, self.validator.stats
         self.get_logger().info(
             f"real-time factor {rtf:.2f} ({ticks / wall:.0f} ticks/s wall), mode {self.mode}, ticks {c.ticks}, "
@@ -400,6 +393,11 @@ class NaoSimNode(Node):
             f"clamped targets {s.clamped_targets}, faults {c.faults}")
         self._publish_diagnostics(rtf, ticks / wall if wall > 0 else 0.0, waited / wall if wall > 0 else 0.0,
                                   physics / ticks * 1e3 if ticks else 0.0)
+
+    def _report_snapshot(self, now: float | None = None) -> tuple:
+        """(wall time, sim ns, ticks, answer wait s, physics s) now; a report differences two of them."""
+        c = self.counters
+        return (time.monotonic() if now is None else now, self.sim_ns(), c.ticks, c.answer_wait_s, c.physics_s)
 
     def _publish_diagnostics(self, rtf: float, tick_rate: float, wait_share: float, physics_ms: float) -> None:
         c, s = self.counters, self.validator.stats
